@@ -1,0 +1,151 @@
+"""The only module that knows which dolfinx version is installed.
+
+Supported: dolfinx 0.5.2 (Debian 12, PETSc 3.18) and dolfinx 0.9.0
+(Debian 13, PETSc 3.22). Everything else in lcfilm calls these helpers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import dolfinx
+import dolfinx.fem
+import dolfinx.fem.petsc
+import dolfinx.geometry
+import ufl
+from petsc4py import PETSc
+
+DOLFINX_VERSION = tuple(int(p) for p in dolfinx.__version__.split(".")[:2])
+NEW_API = DOLFINX_VERSION >= (0, 8)
+
+
+def vector_space(mesh, family: str, degree: int):
+    """Vector-valued (3 components) Lagrange/DG space."""
+    if NEW_API:
+        return dolfinx.fem.functionspace(mesh, (family, degree, (mesh.geometry.dim,)))
+    return dolfinx.fem.VectorFunctionSpace(mesh, (family, degree))
+
+
+def tensor_space(mesh, family: str, degree: int):
+    """3x3 tensor-valued space (used for the DG0 director tensor n⊗n)."""
+    gdim = mesh.geometry.dim
+    if NEW_API:
+        return dolfinx.fem.functionspace(mesh, (family, degree, (gdim, gdim)))
+    return dolfinx.fem.TensorFunctionSpace(mesh, (family, degree))
+
+
+def scalar_space(mesh, family: str, degree: int):
+    if NEW_API:
+        return dolfinx.fem.functionspace(mesh, (family, degree))
+    return dolfinx.fem.FunctionSpace(mesh, (family, degree))
+
+
+def petsc_vec(function) -> PETSc.Vec:
+    """The PETSc vector wrapping a Function's values."""
+    if NEW_API:
+        return function.x.petsc_vec
+    return function.vector
+
+
+def interpolation_points(V) -> np.ndarray:
+    points = V.element.interpolation_points
+    return points() if callable(points) else points
+
+
+def interpolate_expression(function, expr) -> None:
+    """Interpolate a UFL expression into ``function``."""
+    V = function.function_space
+    function.interpolate(dolfinx.fem.Expression(expr, interpolation_points(V)))
+    function.x.scatter_forward()
+
+
+def apply_lifting(b, a, bcs, x0, scale: float) -> None:
+    if NEW_API:
+        dolfinx.fem.petsc.apply_lifting(b, [a], bcs=[bcs], x0=[x0], alpha=scale)
+    else:
+        dolfinx.fem.petsc.apply_lifting(b, [a], bcs=[bcs], x0=[x0], scale=scale)
+
+
+def set_bc(b, bcs, x0, scale: float) -> None:
+    if NEW_API:
+        dolfinx.fem.petsc.set_bc(b, bcs, x0, alpha=scale)
+    else:
+        dolfinx.fem.petsc.set_bc(b, bcs, x0, scale)
+
+
+def model_to_mesh(model, comm, rank: int, gdim: int = 3):
+    """gmsh model → (mesh, cell tags, facet tags)."""
+    from dolfinx.io import gmshio
+
+    data = gmshio.model_to_mesh(model, comm, rank, gdim=gdim)
+    if hasattr(data, "mesh"):  # dolfinx >= 0.10 returns a MeshData
+        return data.mesh, data.cell_tags, data.facet_tags
+    return data[0], data[1], data[2]
+
+
+def read_msh(filename: str, comm, rank: int = 0, gdim: int = 3):
+    """Read a .msh file on ``rank`` and distribute it (dolfinx 0.5.2's read_from_msh is broken)."""
+    import gmsh
+
+    if comm.rank == rank:
+        gmsh.initialize()
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add("lcfilm-read")
+        gmsh.merge(filename)
+    try:
+        return model_to_mesh(gmsh.model, comm, rank, gdim=gdim)
+    finally:
+        if comm.rank == rank:
+            gmsh.finalize()
+
+
+def geometry_dofmap(mesh) -> np.ndarray:
+    """Cell → geometry node indices as a 2D array."""
+    dofmap = mesh.geometry.dofmap
+    if isinstance(dofmap, np.ndarray):
+        return dofmap
+    return dofmap.array.reshape(-1, dofmap.num_links(0) if dofmap.num_nodes else 0)
+
+
+def bounding_box_tree(mesh):
+    tdim = mesh.topology.dim
+    if hasattr(dolfinx.geometry, "bb_tree"):
+        return dolfinx.geometry.bb_tree(mesh, tdim)
+    return dolfinx.geometry.BoundingBoxTree(mesh, tdim)
+
+
+def colliding_cells(mesh, tree, points: np.ndarray):
+    """For each point, the local cells that contain it (AdjacencyList)."""
+    if hasattr(dolfinx.geometry, "compute_collisions_points"):
+        candidates = dolfinx.geometry.compute_collisions_points(tree, points)
+    else:
+        candidates = dolfinx.geometry.compute_collisions(tree, points)
+    return dolfinx.geometry.compute_colliding_cells(mesh, candidates, points)
+
+
+def vtk_file(comm, filename: str):
+    return dolfinx.io.VTKFile(comm, filename, "w")
+
+
+def local_cell_count(mesh) -> int:
+    return mesh.topology.index_map(mesh.topology.dim).size_local
+
+
+def cell_type_name(mesh) -> str:
+    return mesh.topology.cell_type.name
+
+
+def ufl_cell(mesh):
+    return mesh.ufl_cell() if hasattr(mesh, "ufl_cell") else mesh.basix_cell()
+
+
+def cell_diameter_measure(mesh, metadata: dict):
+    return ufl.Measure("dx", domain=mesh, metadata=metadata)
+
+
+def plotting_mesh(V):
+    """(topology, cell types, geometry) arrays for pyvista.UnstructuredGrid."""
+    import dolfinx.plot
+
+    if hasattr(dolfinx.plot, "vtk_mesh"):
+        return dolfinx.plot.vtk_mesh(V)
+    return dolfinx.plot.create_vtk_mesh(V)

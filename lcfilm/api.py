@@ -1,0 +1,122 @@
+"""``lcfilm.solve``: scene → mesh → problem → continuation → metrics → results."""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+from mpi4py import MPI
+
+from . import fidelity
+from .continuation import StepOutcome, TemperatureStepper
+from .forms import FilmProblem
+from .mesh import MeshSpec, build_mesh
+from .metrics import Centerline, CenterlineShape
+from .output import ResultsWriter, versions
+from .scene import Scene
+from .solver import NewtonSolver
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass
+class Result:
+    """What a run produced. ``problem`` holds the final fields (displacement, director, …)."""
+
+    scene: Scene
+    status: str  # completed | failed
+    message: str
+    dofs: int
+    wall_time_s: float
+    steps: list[dict]
+    discretisation: dict
+    problem: Optional[FilmProblem] = None
+    shape: Optional[CenterlineShape] = None  # final centerline
+    shapes: list[CenterlineShape] = field(default_factory=list)  # one per converged step
+
+    @property
+    def completed(self) -> bool:
+        return self.status == "completed"
+
+    @property
+    def final(self) -> Optional[dict]:
+        return self.steps[-1] if self.steps else None
+
+    def summary(self) -> dict:
+        return {"name": self.scene.name, "status": self.status, "message": self.message, "versions": versions(),
+                "ranks": MPI.COMM_WORLD.size if self.problem is None else self.problem.comm.size,
+                "dofs": self.dofs, "wall_time_s": self.wall_time_s, "model": self.discretisation,
+                "steps": self.steps, "final": self.final}
+
+
+def mesh_spec(scene: Scene, disc: fidelity.Discretisation) -> MeshSpec:
+    return MeshSpec(geometry=scene.geometry, ply_fractions=tuple(p.fraction for p in scene.plies), size=disc.size,
+                    cells_per_ply=disc.cells_per_ply, cell=disc.cell, size_across=disc.size_across)
+
+
+def _record(step: int, outcome: Optional[StepOutcome], temperature: float, shape: CenterlineShape,
+            energy: float) -> dict:
+    return {"step": step, "temperature": temperature,
+            "newton_iterations": outcome.newton_iterations if outcome else 0,
+            "turns": shape.turns, "mean_curvature": shape.mean_curvature, "tip": shape.tip.tolist(),
+            "energy": energy, "step_wall_time_s": outcome.wall_time_s if outcome else 0.0}
+
+
+def solve(scene: Scene, out: Optional[str | Path] = None, comm: MPI.Comm = MPI.COMM_WORLD,
+          petsc_options: Optional[dict] = None, keep_shapes: bool = False) -> Result:
+    """Solve a scene; write the results directory ``out`` as the run goes (when given)."""
+    tick = time.perf_counter()
+    disc = fidelity.resolve(scene)
+    film = build_mesh(mesh_spec(scene, disc), comm)
+    problem = FilmProblem(scene, film, disc)
+    solver = NewtonSolver(problem, scene.solver, petsc_options)
+    stepper = TemperatureStepper(problem, solver, scene.solver)
+    start, end = scene.output.centerline or scene.geometry.default_centerline()
+    centerline = Centerline(film.mesh, scene.geometry.thickness, start, end, scene.output.centerline_points)
+    writer = ResultsWriter(out, comm, problem, scene.output.vtk) if out is not None else None
+    result = Result(scene=scene, status="failed", message="", dofs=problem.num_dofs(), wall_time_s=0.0, steps=[],
+                    discretisation=disc.describe(), problem=problem)
+    logger.info("%s: %d DOFs on %d rank(s), %s", scene.name, result.dofs, comm.size, disc.describe())
+
+    def on_step(outcome: Optional[StepOutcome]) -> None:
+        index = len(result.steps)
+        shape = centerline.shape(problem.u)
+        result.shape = shape
+        if keep_shapes:
+            result.shapes.append(shape)
+        result.steps.append(_record(index, outcome, problem.temperature, shape, problem.energy()))
+        result.wall_time_s = time.perf_counter() - tick
+        if writer is not None:
+            if index % scene.output.every == 0 or outcome is None:
+                writer.write_centerline(index, problem.temperature, centerline.s, shape.position)
+                writer.write_fields(problem.temperature)
+            result.message = f"running: reached T = {problem.temperature:.6g} °C"
+            writer.write_summary(result.summary())
+
+    on_step(None)  # the flat reference state, step 0
+    try:
+        outcome = stepper.run(scene.temperature.end, on_step)
+        result.status = "completed" if outcome.completed else "failed"
+        result.message = outcome.message
+    except KeyboardInterrupt:
+        result.status, result.message = "failed", "interrupted"
+        raise
+    finally:
+        result.wall_time_s = time.perf_counter() - tick
+        if writer is not None:
+            last = result.steps[-1]["step"] if result.steps else -1
+            if last % scene.output.every != 0 and result.shape is not None:
+                writer.write_centerline(last, problem.temperature, centerline.s, result.shape.position)
+                writer.write_fields(problem.temperature)
+            writer.write_summary(result.summary())
+            writer.close()
+        solver.destroy()
+    return result
+
+
+def final_array(result: Result, key: str) -> np.ndarray:
+    return np.array([step[key] for step in result.steps])

@@ -1,0 +1,148 @@
+"""The ``lcfilm`` command: run, check, validate.
+
+Exit codes: 0 success, 1 a solve or validation that failed, 2 invalid input.
+Only rank 0 prints; no traceback unless ``--debug``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+import traceback
+from dataclasses import replace
+from pathlib import Path
+
+from mpi4py import MPI
+
+from .scene import FIDELITIES, Scene, SceneError, describe
+
+logger = logging.getLogger("lcfilm")
+
+
+class _RankZeroFilter(logging.Filter):
+    def filter(self, record: logging.LogRecord) -> bool:
+        return MPI.COMM_WORLD.rank == 0
+
+
+def configure_logging(verbose: bool, quiet: bool) -> None:
+    level = logging.WARNING if quiet else (logging.DEBUG if verbose else logging.INFO)
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    handler.addFilter(_RankZeroFilter())
+    root = logging.getLogger("lcfilm")
+    root.handlers[:] = [handler]
+    root.setLevel(level)
+    root.propagate = False
+    # The JIT's compiler (setuptools) logs at INFO through the root logger: give the root a
+    # handler of its own so nothing installs a default one that would print it.
+    for name in ("ffcx", "ufl", "dolfinx"):
+        logging.getLogger(name).setLevel(logging.WARNING)
+    if not logging.getLogger().handlers:
+        logging.getLogger().addHandler(logging.NullHandler())
+
+
+def say(text: str, stream=None) -> None:
+    if MPI.COMM_WORLD.rank == 0:
+        print(text, file=stream or sys.stdout, flush=True)
+
+
+def _petsc_options(pairs: list[str]) -> dict:
+    options = {}
+    for pair in pairs or []:
+        key, sep, value = pair.partition("=")
+        if not sep or not key:
+            raise SceneError("--petsc-option", f"expected KEY=VALUE, got {pair!r}")
+        options[key.lstrip("-")] = value
+    return options
+
+
+def _load(path: str, fidelity: str | None) -> Scene:
+    scene = Scene.from_toml(path)
+    if fidelity is not None:
+        scene = replace(scene, model=replace(scene.model, fidelity=fidelity))
+    return scene
+
+
+def cmd_run(args) -> int:
+    from .api import solve
+
+    scene = _load(args.scene, args.fidelity)
+    out = Path(args.out) if args.out else Path("results") / scene.name
+    result = solve(scene, out=out, petsc_options=_petsc_options(args.petsc_option))
+    final = result.final or {}
+    say(f"{scene.name}: {result.status}: {result.message}")
+    say(f"  DOFs {result.dofs}, {len(result.steps) - 1} steps, {result.wall_time_s:.1f} s on {MPI.COMM_WORLD.size} "
+        f"rank(s); final T = {final.get('temperature', float('nan')):.6g} °C, turns {final.get('turns', 0.0):.6g}")
+    say(f"  results in {out}")
+    return 0 if result.completed else 1
+
+
+def cmd_check(args) -> int:
+    from . import fidelity
+
+    scene = _load(args.scene, args.fidelity)
+    disc = fidelity.resolve(scene)
+    say(describe(scene))
+    say("resolved model:")
+    for key, value in disc.describe().items():
+        say(f"  {key} = {value}")
+    say(f"  displacement DOFs ≈ {fidelity.dofs_estimate(scene, disc)}")
+    return 0
+
+
+def cmd_validate(args) -> int:
+    from .validation import run_validation
+
+    ok = run_validation(fidelity=args.fidelity, cases=args.case, printer=say)
+    return 0 if ok else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="lcfilm", description="Shape changes of heated liquid-crystal polymer "
+                                     "films (FEniCSx).")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    parser.add_argument("--quiet", action="store_true", help="only warnings and the final lines")
+    parser.add_argument("--verbose", action="store_true", help="debug logging")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="solve a scene and write its results directory")
+    run.add_argument("scene", help="scene file (TOML)")
+    run.add_argument("--out", help="results directory (default: results/NAME)")
+    run.add_argument("--fidelity", choices=FIDELITIES, help="override [model] fidelity")
+    run.add_argument("--petsc-option", action="append", metavar="KEY=VALUE",
+                     help="PETSc option for the solver, e.g. snes_linesearch_type=bt (repeatable)")
+    run.set_defaults(func=cmd_run)
+
+    check = sub.add_parser("check", help="validate a scene; print it resolved and the model size")
+    check.add_argument("scene")
+    check.add_argument("--fidelity", choices=FIDELITIES)
+    check.set_defaults(func=cmd_check)
+
+    validate = sub.add_parser("validate", help="run the analytical validation cases")
+    validate.add_argument("--fidelity", choices=FIDELITIES, default="balanced")
+    validate.add_argument("--case", action="append", help="run only this case (repeatable)")
+    validate.set_defaults(func=cmd_validate)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    configure_logging(args.verbose, args.quiet)
+    try:
+        return args.func(args)
+    except SceneError as error:
+        say(f"lcfilm: invalid scene: {error}", sys.stderr)
+        if args.debug:
+            traceback.print_exc()
+        return 2
+    except Exception as error:  # a clear one-line reason; the traceback on request
+        say(f"lcfilm: error: {type(error).__name__}: {error}", sys.stderr)
+        if args.debug:
+            traceback.print_exc()
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

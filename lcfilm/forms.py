@@ -1,0 +1,185 @@
+"""The film's variational problem: fields, energy, residual, Jacobian, supports.
+
+The Jacobian is that of a mixed-integration-point Newton (Magisano,
+Leonetti & Garcea 2017): the residual is the displacement residual, but the
+geometric stiffness uses a stress treated as independent at the quadrature
+points, S(E(u_p) + dE(u_p)[u − u_p] − ε*_s). ``u_p`` is the previous
+iterate, so the stress follows the *linearised* strain of the last step and
+a large rotation step produces no spurious membrane stress. Setting
+``u_p = u`` and ε*_s = ε* gives the ordinary consistent Jacobian.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import dolfinx
+import dolfinx.fem
+import dolfinx.mesh
+import ufl
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from . import _compat
+from .director import cell_directors
+from .fidelity import Discretisation
+from .kinematics import (green_lagrange, green_lagrange_second_variation, green_lagrange_variation,
+                         linearised_green_lagrange)
+from .material import eigenstrain, material_coefficients, stress
+from .mesh import FilmMesh, ply_index_per_cell
+from .scene import Scene
+
+logger = logging.getLogger(__name__)
+
+
+class FilmProblem:
+    """Fields and forms for one scene on one mesh."""
+
+    def __init__(self, scene: Scene, film: FilmMesh, disc: Discretisation):
+        self.scene = scene
+        self.film = film
+        self.disc = disc
+        mesh = film.mesh
+        self.mesh = mesh
+        self.comm: MPI.Comm = mesh.comm
+        tdim = mesh.topology.dim
+
+        self.V = _compat.vector_space(mesh, "Lagrange", disc.degree)
+        self.u = dolfinx.fem.Function(self.V, name="displacement")
+        self.u_base = dolfinx.fem.Function(self.V, name="mixed_newton_base")
+
+        # Per-cell data: ply index, director tensor, material coefficients and eigenstrains.
+        self.ply_index = ply_index_per_cell(film)
+        imap = mesh.topology.index_map(tdim)
+        num_cells = imap.size_local + imap.num_ghosts
+        cells = np.arange(num_cells, dtype=np.int32)
+        self.midpoints = dolfinx.mesh.compute_midpoints(mesh, tdim, cells)
+        h = scene.geometry.thickness.evaluate(self.midpoints[:, 0], self.midpoints[:, 1])
+        self.zeta = np.clip(self.midpoints[:, 2] / h, 0.0, 1.0)
+        self.directors = cell_directors(scene.director, scene.plies, self.ply_index, self.midpoints, self.zeta)
+
+        Q = _compat.scalar_space(mesh, "DG", 0)
+        T = _compat.tensor_space(mesh, "DG", 0)
+        self.cell_dofs_scalar = _dg0_cell_dofs(Q, num_cells)
+        cell_dofs_tensor = _dg0_cell_dofs(T, num_cells)
+        self.N = dolfinx.fem.Function(T, name="director_tensor")
+        nn = np.einsum("ci,cj->cij", self.directors, self.directors).reshape(num_cells, 9)
+        self.N.x.array.reshape(-1, 9)[cell_dofs_tensor] = nn
+        self.N.x.scatter_forward()
+
+        names = ("lam", "mu_T", "mu_L", "a", "b", "eps_par", "eps_perp", "eps_par_s", "eps_perp_s")
+        self.fields = {name: dolfinx.fem.Function(Q, name=name) for name in names}
+        self.ply_id = dolfinx.fem.Function(Q, name="ply")
+        self.ply_id.x.array[self.cell_dofs_scalar] = self.ply_index.astype(float)
+
+        self.temperature = scene.temperature.start
+        self.set_temperature(self.temperature)
+        self.set_stress_temperature(self.temperature)
+
+        f = self.fields
+        C = (f["lam"], f["mu_T"], f["mu_L"], f["a"], f["b"])
+        eps_star = eigenstrain(self.N, f["eps_par"], f["eps_perp"])
+        eps_star_s = eigenstrain(self.N, f["eps_par_s"], f["eps_perp_s"])
+
+        self.dx = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": disc.quadrature_degree})
+        v = ufl.TestFunction(self.V)
+        du = ufl.TrialFunction(self.V)
+        u = self.u
+        elastic_strain = green_lagrange(u) - eps_star
+        S = stress(elastic_strain, self.N, *C)
+        self.energy_form = 0.5 * ufl.inner(S, elastic_strain) * self.dx
+        self.residual_form = ufl.inner(S, green_lagrange_variation(u, v)) * self.dx
+        S_mixed = stress(linearised_green_lagrange(self.u_base, u) - eps_star_s, self.N, *C)
+        self.jacobian_form = (
+            ufl.inner(stress(green_lagrange_variation(u, du), self.N, *C), green_lagrange_variation(u, v))
+            + ufl.inner(S_mixed, green_lagrange_second_variation(du, v))
+        ) * self.dx
+        # d residual / dT, exact in the current configuration (for predictors and arc length).
+        self.bcs = self._supports()
+
+    # ------------------------------------------------------------------ temperature
+    def _per_ply(self, values: list[tuple[float, ...]], names: tuple[str, ...]) -> None:
+        table = np.array(values)  # plies × names
+        per_cell = table[self.ply_index]
+        for k, name in enumerate(names):
+            func = self.fields[name]
+            func.x.array[self.cell_dofs_scalar] = per_cell[:, k]
+            func.x.scatter_forward()
+
+    def set_temperature(self, T: float) -> None:
+        """Moduli and eigenstrains at temperature T (uniform)."""
+        self.temperature = T
+        values = []
+        for i in range(len(self.scene.plies)):
+            material = self.scene.ply_material(i)
+            values.append(material_coefficients(material, T).as_tuple() + material.strains(T))
+        self._per_ply(values, ("lam", "mu_T", "mu_L", "a", "b", "eps_par", "eps_perp"))
+
+    def set_stress_temperature(self, T: float) -> None:
+        """Temperature of the eigenstrain in the mixed-Newton stress."""
+        values = [self.scene.ply_material(i).strains(T) for i in range(len(self.scene.plies))]
+        self._per_ply(values, ("eps_par_s", "eps_perp_s"))
+
+    # ------------------------------------------------------------------ supports
+    def _supports(self) -> list:
+        mesh = self.mesh
+        clamp = self.scene.supports.clamp
+        fdim = mesh.topology.dim - 1
+        x = mesh.geometry.x
+        if clamp in ("x-min", "x-max"):
+            local = x[:, 0].min() if clamp == "x-min" else -x[:, 0].max()
+            xc = self.comm.allreduce(local, op=MPI.MIN)
+            xc = xc if clamp == "x-min" else -xc
+            tol = 1e-9 * max(1.0, abs(xc)) + 1e-12
+            facets = dolfinx.mesh.locate_entities_boundary(mesh, fdim, lambda p: np.abs(p[0] - xc) < tol)
+            dofs = dolfinx.fem.locate_dofs_topological(self.V, fdim, facets)
+            n_global = self.comm.allreduce(len(facets), op=MPI.SUM)
+            if n_global == 0:
+                raise RuntimeError(f"supports.clamp = {clamp!r}: no boundary facets found at x = {xc}")
+            zero = np.zeros(3, dtype=PETSc.ScalarType)
+            return [dolfinx.fem.dirichletbc(zero, dofs, self.V)]
+        return self._rigid_body_constraints()
+
+    def _rigid_body_constraints(self) -> list:
+        """3-2-1 point constraints: statically determinate, so they remove rigid motion without straining."""
+        coords = self.V.tabulate_dof_coordinates()
+        imap = self.V.dofmap.index_map
+        owned = coords[: imap.size_local]
+        centre = self.comm.allreduce(owned.sum(axis=0), op=MPI.SUM) / self.comm.allreduce(len(owned), op=MPI.SUM)
+        extent = self.scene.geometry.in_plane_extent()
+        bottom = np.array([centre[0], centre[1], 0.0])
+        targets = [
+            (bottom, (0, 1, 2)),
+            (bottom + np.array([0.25 * extent, 0.0, 0.0]), (1, 2)),
+            (bottom + np.array([0.0, 0.25 * extent, 0.0]), (2,)),
+        ]
+        bcs = []
+        for target, components in targets:
+            node = self._nearest_owned_node(owned, target)
+            for comp in components:
+                dofs = np.array([node * 3 + comp], dtype=np.int32) if node is not None else np.zeros(0, np.int32)
+                sub = self.V.sub(comp)
+                bcs.append(dolfinx.fem.dirichletbc(PETSc.ScalarType(0), dofs, sub))
+        return bcs
+
+    def _nearest_owned_node(self, owned: np.ndarray, target: np.ndarray):
+        d = np.linalg.norm(owned - target, axis=1) if len(owned) else np.array([np.inf])
+        local = int(np.argmin(d))
+        best = self.comm.allreduce((float(d[local]), self.comm.rank), op=MPI.MINLOC)
+        return local if best[1] == self.comm.rank else None
+
+    # ------------------------------------------------------------------ quantities
+    def energy(self) -> float:
+        value = dolfinx.fem.assemble_scalar(dolfinx.fem.form(self.energy_form))
+        return self.comm.allreduce(value, op=MPI.SUM)
+
+    def num_dofs(self) -> int:
+        imap = self.V.dofmap.index_map
+        return imap.size_global * self.V.dofmap.index_map_bs
+
+
+def _dg0_cell_dofs(V, num_cells: int) -> np.ndarray:
+    """DG0 dof (block) index of every local cell."""
+    dofs = np.array([V.dofmap.cell_dofs(c)[0] for c in range(num_cells)], dtype=np.int32)
+    return dofs

@@ -1,0 +1,124 @@
+"""Shape measures on the deformed film: centerline, turns, curvature, tip.
+
+The centerline is sampled at mid-thickness along a reference segment; the
+same points at the bottom and top faces give the deformed film normal, which
+orients the bending rotation (positive when the film bends towards its +z
+side). Point evaluation is parallel: each rank evaluates the points its
+cells hold and the values are combined on every rank, so every rank sees
+the same centerline.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from mpi4py import MPI
+
+from . import _compat
+
+
+class PointEvaluator:
+    """Evaluate a Function at fixed reference points (the cells are found once)."""
+
+    def __init__(self, mesh, points: np.ndarray):
+        self.comm = mesh.comm
+        self.points = np.ascontiguousarray(points, dtype=np.float64)
+        tree = _compat.bounding_box_tree(mesh)
+        cells = _compat.colliding_cells(mesh, tree, self.points)
+        imap = mesh.topology.index_map(mesh.topology.dim)
+        owned = imap.size_local
+        local_points, local_cells, index = [], [], []
+        for i in range(len(self.points)):
+            links = cells.links(i)
+            links = links[links < owned]  # owned cells only: each point counted once per owner
+            if len(links):
+                local_points.append(self.points[i])
+                local_cells.append(links[0])
+                index.append(i)
+        self.local_points = np.array(local_points, dtype=np.float64).reshape(-1, 3)
+        self.local_cells = np.array(local_cells, dtype=np.int32)
+        self.index = np.array(index, dtype=np.int64)
+        counts = np.zeros(len(self.points))
+        counts[self.index] = 1.0
+        self.counts = self.comm.allreduce(counts, op=MPI.SUM)
+        missing = np.flatnonzero(self.counts == 0)
+        if len(missing):
+            raise ValueError(f"output.centerline: point {self.points[missing[0]].tolist()} lies outside the film")
+
+    def __call__(self, function) -> np.ndarray:
+        size = function.function_space.dofmap.index_map_bs
+        values = np.zeros((len(self.points), size))
+        if len(self.local_cells):
+            values[self.index] = function.eval(self.local_points, self.local_cells).reshape(-1, size)
+        total = self.comm.allreduce(values, op=MPI.SUM)
+        return total / self.counts[:, None]
+
+
+@dataclass(frozen=True)
+class CenterlineShape:
+    s: np.ndarray  # reference arc length at the points
+    position: np.ndarray  # deformed mid-thickness positions (n, 3)
+    tangent_angle: np.ndarray  # cumulative signed bending rotation at segment midpoints (n-1,)
+    turns: float
+    mean_curvature: float
+    curvature: np.ndarray  # dθ/ds per interior point (n-2,), reference arc length
+    curvature_s: np.ndarray  # where `curvature` applies
+    tip: np.ndarray
+
+
+class Centerline:
+    """Samples of the reference centerline at bottom, middle and top of the film."""
+
+    def __init__(self, mesh, thickness, start, end, count: int):
+        start = np.asarray(start, dtype=float)
+        end = np.asarray(end, dtype=float)
+        t = np.linspace(0.0, 1.0, count)
+        xy = start[None, :] + t[:, None] * (end - start)[None, :]
+        h = thickness.evaluate(xy[:, 0], xy[:, 1])
+        self.s = t * np.linalg.norm(end - start)
+        self.length = float(self.s[-1])
+        layers = []
+        # Faces nudged inside by a relative 1e-9 so that every point lies in a cell.
+        for zeta in (1e-9, 0.5, 1.0 - 1e-9):
+            layers.append(np.column_stack([xy, zeta * h]))
+        self.reference = np.vstack(layers)
+        self.count = count
+        self.evaluator = PointEvaluator(mesh, self.reference)
+
+    def shape(self, displacement) -> CenterlineShape:
+        u = self.evaluator(displacement)
+        x = self.reference + u
+        n = self.count
+        bottom, middle, top = x[:n], x[n:2 * n], x[2 * n:]
+        return centerline_shape(self.s, bottom, middle, top)
+
+
+def centerline_shape(s: np.ndarray, bottom: np.ndarray, middle: np.ndarray, top: np.ndarray) -> CenterlineShape:
+    """Signed rotation of the mid-line tangent about the film's own bending axis t × normal."""
+    tangents = np.diff(middle, axis=0)
+    tangents /= np.linalg.norm(tangents, axis=1)[:, None]
+    normals = top - bottom
+    normals /= np.linalg.norm(normals, axis=1)[:, None]
+    segment_normals = 0.5 * (normals[1:] + normals[:-1])
+    dtheta = np.zeros(len(tangents) - 1)
+    for i in range(len(tangents) - 1):
+        t0, t1 = tangents[i], tangents[i + 1]
+        axis = np.cross(t0, segment_normals[i + 1] if i + 1 < len(segment_normals) else segment_normals[i])
+        axis /= np.linalg.norm(axis)
+        dtheta[i] = np.arctan2(np.dot(np.cross(t0, t1), axis), np.dot(t0, t1))
+    angle = np.concatenate([[0.0], np.cumsum(dtheta)])
+    total = float(angle[-1])
+    length = float(s[-1] - s[0])
+    ds = np.diff(s)
+    s_mid = 0.5 * (s[1:] + s[:-1])
+    curvature = dtheta / (0.5 * (ds[1:] + ds[:-1]))
+    turns = total / (2.0 * np.pi)
+    return CenterlineShape(s=s, position=middle, tangent_angle=angle, turns=turns,
+                           mean_curvature=total / length, curvature=curvature, curvature_s=s[1:-1],
+                           tip=middle[-1].copy()) if len(s_mid) else None
+
+
+def local_radius(shape: CenterlineShape, s: np.ndarray) -> np.ndarray:
+    """Radius of curvature 1/κ(s) at reference arc lengths s (linear interpolation of κ)."""
+    return 1.0 / np.interp(s, shape.curvature_s, shape.curvature)

@@ -1,0 +1,736 @@
+"""Scene description: frozen, validated dataclasses and the TOML reader.
+
+Every dataclass checks itself in ``__post_init__``; the TOML reader checks
+keys and types and builds the same dataclasses, so a scene written in Python
+and one read from a file go through the same validation. Errors are
+:class:`SceneError` with the key's dotted path, what was found and what was
+expected.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any, Callable, Optional
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11
+    import tomli as tomllib  # type: ignore[no-redef]
+
+
+class SceneError(ValueError):
+    """An invalid scene; ``path`` is the dotted key that is wrong."""
+
+    def __init__(self, path: str, message: str):
+        self.path = path
+        super().__init__(f"{path}: {message}" if path else message)
+
+
+def _require(condition: bool, path: str, message: str) -> None:
+    if not condition:
+        raise SceneError(path, message)
+
+
+def _positive(value: float, path: str) -> None:
+    _require(isinstance(value, (int, float)) and math.isfinite(value) and value > 0, path,
+             f"expected a positive number, got {value!r}")
+
+
+def _finite(value: float, path: str) -> None:
+    _require(isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value), path,
+             f"expected a finite number, got {value!r}")
+
+
+def _point(value, path: str) -> tuple[float, float]:
+    _require(isinstance(value, (list, tuple)) and len(value) == 2, path, f"expected [x, y], got {value!r}")
+    for i, v in enumerate(value):
+        _finite(v, f"{path}[{i}]")
+    return (float(value[0]), float(value[1]))
+
+
+# --------------------------------------------------------------------------- tables
+
+
+@dataclass(frozen=True)
+class Table:
+    """Piecewise-linear table y(T), held constant beyond its ends."""
+
+    temperature: tuple[float, ...]
+    values: tuple[float, ...]
+    path: str = "table"
+
+    def __post_init__(self):
+        _require(len(self.temperature) >= 2, self.path, "expected at least two rows")
+        _require(len(self.temperature) == len(self.values), self.path,
+                 f"expected as many values as temperatures, got {len(self.values)} and {len(self.temperature)}")
+        for i, (t, v) in enumerate(zip(self.temperature, self.values)):
+            _finite(t, f"{self.path}.temperature[{i}]")
+            _finite(v, f"{self.path}[{i}]")
+        _require(all(b > a for a, b in zip(self.temperature, self.temperature[1:])), self.path,
+                 "expected strictly increasing temperatures")
+
+    def __call__(self, T: float) -> float:
+        ts, vs = self.temperature, self.values
+        if T <= ts[0]:
+            return vs[0]
+        if T >= ts[-1]:
+            return vs[-1]
+        for i in range(len(ts) - 1):
+            if ts[i] <= T <= ts[i + 1]:
+                w = (T - ts[i]) / (ts[i + 1] - ts[i])
+                return (1 - w) * vs[i] + w * vs[i + 1]
+        raise AssertionError("unreachable")
+
+
+def read_csv_columns(filename: Path, columns: tuple[str, ...], path: str) -> dict[str, tuple[float, ...]]:
+    """Read named numeric columns of a CSV file with a header row."""
+    _require(filename.is_file(), path, f"expected a CSV file, {str(filename)!r} does not exist")
+    with open(filename, newline="") as handle:
+        reader = csv.DictReader(row for row in handle if not row.lstrip().startswith("#"))
+        header = [h.strip() for h in (reader.fieldnames or [])]
+        missing = [c for c in columns if c not in header]
+        _require(not missing, path, f"CSV {filename.name} lacks columns {missing}; it has {header}")
+        out: dict[str, list[float]] = {c: [] for c in columns}
+        for line, row in enumerate(reader, start=2):
+            row = {k.strip(): v for k, v in row.items() if k is not None}
+            for c in columns:
+                try:
+                    out[c].append(float(row[c]))
+                except (TypeError, ValueError):
+                    raise SceneError(path, f"CSV {filename.name} line {line}: {c}={row.get(c)!r} is not a number")
+    return {c: tuple(v) for c, v in out.items()}
+
+
+# --------------------------------------------------------------------------- geometry
+
+
+@dataclass(frozen=True)
+class Thickness:
+    """h(x, y): uniform, linear between two points, or radial."""
+
+    kind: str = "uniform"
+    value: float = 0.05  # uniform
+    start: float = 0.0  # linear: h at `start_point`, `end` at `end_point`
+    end: float = 0.0
+    start_point: tuple[float, float] = (0.0, 0.0)
+    end_point: tuple[float, float] = (1.0, 0.0)
+    center: tuple[float, float] = (0.0, 0.0)  # radial: inner at center, outer at radius
+    inner: float = 0.0
+    outer: float = 0.0
+    radius: float = 1.0
+
+    def __post_init__(self):
+        p = "geometry.thickness"
+        _require(self.kind in ("uniform", "linear", "radial"), f"{p}.kind",
+                 f"expected 'uniform', 'linear' or 'radial', got {self.kind!r}")
+        if self.kind == "uniform":
+            _positive(self.value, p)
+        elif self.kind == "linear":
+            _positive(self.start, f"{p}.start")
+            _positive(self.end, f"{p}.end")
+            _require(self.start_point != self.end_point, f"{p}.to", "expected 'to' to differ from 'from'")
+        else:
+            _positive(self.inner, f"{p}.inner")
+            _positive(self.outer, f"{p}.outer")
+            _positive(self.radius, f"{p}.radius")
+
+    def _weight(self, x, y, lib):
+        if self.kind == "linear":
+            (x0, y0), (x1, y1) = self.start_point, self.end_point
+            d2 = (x1 - x0) ** 2 + (y1 - y0) ** 2
+            s = ((x - x0) * (x1 - x0) + (y - y0) * (y1 - y0)) / d2
+        else:
+            r = lib.sqrt((x - self.center[0]) ** 2 + (y - self.center[1]) ** 2)
+            s = r / self.radius
+        return s
+
+    def evaluate(self, x, y):
+        """h at arrays of points (numpy)."""
+        import numpy as np
+
+        x = np.asarray(x, dtype=float)
+        if self.kind == "uniform":
+            return np.full_like(x, self.value)
+        s = np.clip(self._weight(x, np.asarray(y, dtype=float), np), 0.0, 1.0)
+        a, b = (self.start, self.end) if self.kind == "linear" else (self.inner, self.outer)
+        return a + (b - a) * s
+
+    def minimum(self) -> float:
+        return self.value if self.kind == "uniform" else min(
+            (self.start, self.end) if self.kind == "linear" else (self.inner, self.outer))
+
+    def maximum(self) -> float:
+        return self.value if self.kind == "uniform" else max(
+            (self.start, self.end) if self.kind == "linear" else (self.inner, self.outer))
+
+
+@dataclass(frozen=True)
+class Geometry:
+    shape: str = "rectangle"
+    length: float = 20.0
+    width: float = 5.0
+    vertices: tuple[tuple[float, float], ...] = ()
+    radius: float = 10.0
+    angle: float = 90.0
+    thickness: Thickness = field(default_factory=Thickness)
+
+    def __post_init__(self):
+        p = "geometry"
+        _require(self.shape in ("rectangle", "polygon", "disk", "sector"), f"{p}.shape",
+                 f"expected 'rectangle', 'polygon', 'disk' or 'sector', got {self.shape!r}")
+        if self.shape == "rectangle":
+            _positive(self.length, f"{p}.length")
+            _positive(self.width, f"{p}.width")
+        elif self.shape == "polygon":
+            _require(len(self.vertices) >= 3, f"{p}.vertices", "expected at least three [x, y] vertices")
+            _require(abs(_polygon_area(self.vertices)) > 0, f"{p}.vertices", "expected a polygon of non-zero area")
+        else:
+            _positive(self.radius, f"{p}.radius")
+            if self.shape == "sector":
+                _require(isinstance(self.angle, (int, float)) and 0 < self.angle < 360, f"{p}.angle",
+                         f"expected an angle in (0, 360) degrees, got {self.angle!r}")
+        _require(isinstance(self.thickness, Thickness), f"{p}.thickness", "expected a Thickness")
+
+    def mesh_key(self) -> dict:
+        """What the thickness-fraction mesh depends on (not the thickness)."""
+        return {"shape": self.shape, "length": self.length, "width": self.width,
+                "vertices": [list(v) for v in self.vertices], "radius": self.radius, "angle": self.angle}
+
+    def area(self) -> float:
+        if self.shape == "rectangle":
+            return self.length * self.width
+        if self.shape == "polygon":
+            return abs(_polygon_area(self.vertices))
+        if self.shape == "disk":
+            return math.pi * self.radius**2
+        return 0.5 * math.radians(self.angle) * self.radius**2
+
+    def in_plane_extent(self) -> float:
+        """Smallest in-plane dimension: the scale fidelity sizes refer to."""
+        if self.shape == "rectangle":
+            return min(self.length, self.width)
+        if self.shape == "polygon":
+            xs = [v[0] for v in self.vertices]
+            ys = [v[1] for v in self.vertices]
+            return min(max(xs) - min(xs), max(ys) - min(ys))
+        return self.radius
+
+    def default_centerline(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        if self.shape == "rectangle":
+            return ((0.0, 0.0), (self.length, 0.0))
+        if self.shape == "polygon":
+            xs = [v[0] for v in self.vertices]
+            ys = [v[1] for v in self.vertices]
+            yc = 0.5 * (min(ys) + max(ys))
+            return ((min(xs), yc), (max(xs), yc))
+        if self.shape == "disk":
+            return ((-self.radius, 0.0), (self.radius, 0.0))
+        half = math.radians(self.angle) / 2
+        return ((0.0, 0.0), (self.radius * math.cos(half), self.radius * math.sin(half)))
+
+
+def _polygon_area(vertices) -> float:
+    return 0.5 * sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(vertices, vertices[1:] + vertices[:1]))
+
+
+# --------------------------------------------------------------------------- director
+
+
+@dataclass(frozen=True)
+class InPlane:
+    """γ(x, y): rotation of the director about z."""
+
+    pattern: str = "uniform"  # uniform | azimuthal | radial | callable
+    angle: float = 0.0  # degrees; uniform pattern, and an offset for the others
+    center: tuple[float, float] = (0.0, 0.0)
+    function: Optional[Callable] = None  # γ(x, y) in radians, numpy arrays in and out
+
+    def __post_init__(self):
+        _require(self.pattern in ("uniform", "azimuthal", "radial", "callable"), "director.in_plane.pattern",
+                 f"expected 'uniform', 'azimuthal' or 'radial', got {self.pattern!r}")
+        _finite(self.angle, "director.in_plane.angle")
+        if self.pattern == "callable":
+            _require(callable(self.function), "director.in_plane.function", "expected a callable gamma(x, y)")
+
+
+@dataclass(frozen=True)
+class Director:
+    """Through-thickness profile; degrees throughout."""
+
+    profile: str = "uniform"  # uniform | splay | twist | layers
+    tilt: float = 0.0
+    angle: float = 0.0
+    tilt_bottom: float = 90.0
+    tilt_top: float = 0.0
+    angle_bottom: float = 0.0
+    angle_top: float = 90.0
+    in_plane: InPlane = field(default_factory=InPlane)
+
+    def __post_init__(self):
+        p = "director"
+        _require(self.profile in ("uniform", "splay", "twist", "layers"), f"{p}.profile",
+                 f"expected 'uniform', 'splay' or 'twist', got {self.profile!r}")
+        for name in ("tilt", "tilt_bottom", "tilt_top"):
+            value = getattr(self, name)
+            _require(isinstance(value, (int, float)) and -90.0 <= value <= 90.0, f"{p}.{name}",
+                     f"expected a tilt in [-90, 90] degrees, got {value!r}")
+        for name in ("angle", "angle_bottom", "angle_top"):
+            _finite(getattr(self, name), f"{p}.{name}")
+
+
+# --------------------------------------------------------------------------- material
+
+
+_MATERIAL_CONSTANTS = ("E_parallel", "E_perpendicular", "nu_parallel", "nu_perpendicular", "G_parallel",
+                       "alpha_parallel", "alpha_perpendicular")
+
+
+@dataclass(frozen=True)
+class Material:
+    E_parallel: float = 1000.0
+    E_perpendicular: float = 1000.0
+    nu_parallel: float = 0.3
+    nu_perpendicular: float = 0.3
+    G_parallel: Optional[float] = None
+    alpha_parallel: float = -9.0e-5
+    alpha_perpendicular: float = 2.7e-4
+    reference_temperature: float = 20.0
+    density: float = 1.2e-9
+    # Tabulated alternatives: ε∥(T), ε⊥(T) replace the α's; E∥(T), E⊥(T) the constant moduli.
+    strain_parallel: Optional[Table] = None
+    strain_perpendicular: Optional[Table] = None
+    modulus_parallel: Optional[Table] = None
+    modulus_perpendicular: Optional[Table] = None
+    path: str = "material"
+
+    def __post_init__(self):
+        p = self.path
+        _positive(self.E_parallel, f"{p}.E_parallel")
+        _positive(self.E_perpendicular, f"{p}.E_perpendicular")
+        _finite(self.nu_parallel, f"{p}.nu_parallel")
+        _finite(self.nu_perpendicular, f"{p}.nu_perpendicular")
+        if self.G_parallel is not None:
+            _positive(self.G_parallel, f"{p}.G_parallel")
+        _finite(self.alpha_parallel, f"{p}.alpha_parallel")
+        _finite(self.alpha_perpendicular, f"{p}.alpha_perpendicular")
+        _finite(self.reference_temperature, f"{p}.reference_temperature")
+        _positive(self.density, f"{p}.density")
+        _require((self.strain_parallel is None) == (self.strain_perpendicular is None), f"{p}.strain_table",
+                 "expected both parallel and perpendicular strain tables, or neither")
+        _require((self.modulus_parallel is None) == (self.modulus_perpendicular is None), f"{p}.modulus_table",
+                 "expected both parallel and perpendicular modulus tables, or neither")
+        # ν admissibility: the compliance must be positive definite at every tabulated modulus.
+        _require(-1.0 < self.nu_perpendicular < 1.0, f"{p}.nu_perpendicular",
+                 f"expected -1 < nu_perpendicular < 1, got {self.nu_perpendicular}")
+        for E1, E2 in self._modulus_pairs():
+            limit = math.sqrt(0.5 * (1.0 - self.nu_perpendicular) * E1 / E2)
+            _require(abs(self.nu_parallel) < limit, f"{p}.nu_parallel",
+                     f"expected |nu_parallel| < {limit:.4g} for E_parallel={E1:g}, E_perpendicular={E2:g} and "
+                     f"nu_perpendicular={self.nu_perpendicular:g} (positive-definite stiffness), "
+                     f"got {self.nu_parallel}")
+
+    def _modulus_pairs(self):
+        if self.modulus_parallel is None:
+            return [(self.E_parallel, self.E_perpendicular)]
+        temps = sorted(set(self.modulus_parallel.temperature) | set(self.modulus_perpendicular.temperature))
+        return [(self.modulus_parallel(t), self.modulus_perpendicular(t)) for t in temps]
+
+    def moduli(self, T: float) -> tuple[float, float]:
+        if self.modulus_parallel is None:
+            return self.E_parallel, self.E_perpendicular
+        return self.modulus_parallel(T), self.modulus_perpendicular(T)
+
+    def shear_modulus(self, E1: float, E2: float) -> float:
+        """G∥; by default Huber's estimate E1 E2 / (E1 + E2 + 2 ν∥ E2), = E/(2(1+ν)) when isotropic."""
+        if self.G_parallel is not None:
+            if self.modulus_parallel is None:
+                return self.G_parallel
+            # A fixed G∥ with tabulated moduli scales with E⊥, keeping its ratio at the reference.
+            E1r, E2r = self.moduli(self.reference_temperature)
+            return self.G_parallel * E2 / E2r
+        return E1 * E2 / (E1 + E2 + 2.0 * self.nu_parallel * E2)
+
+    def strains(self, T: float) -> tuple[float, float]:
+        """(ε∥, ε⊥) at temperature T."""
+        if self.strain_parallel is not None:
+            return self.strain_parallel(T), self.strain_perpendicular(T)
+        dT = T - self.reference_temperature
+        return self.alpha_parallel * dT, self.alpha_perpendicular * dT
+
+
+@dataclass(frozen=True)
+class Ply:
+    fraction: float
+    tilt: float = 0.0
+    angle: float = 0.0
+    material: Optional[Material] = None  # None: the scene's material
+    index: int = 0
+
+    def __post_init__(self):
+        p = f"layers[{self.index}]"
+        _require(isinstance(self.fraction, (int, float)) and 0 < self.fraction <= 1, f"{p}.fraction",
+                 f"expected a fraction in (0, 1], got {self.fraction!r}")
+        _require(isinstance(self.tilt, (int, float)) and -90 <= self.tilt <= 90, f"{p}.tilt",
+                 f"expected a tilt in [-90, 90] degrees, got {self.tilt!r}")
+        _finite(self.angle, f"{p}.angle")
+
+
+# --------------------------------------------------------------------------- loading, supports, model
+
+
+@dataclass(frozen=True)
+class Temperature:
+    kind: str = "uniform"
+    start: float = 20.0
+    end: float = 110.0
+
+    def __post_init__(self):
+        _require(self.kind == "uniform", "temperature.kind", f"expected 'uniform', got {self.kind!r}")
+        _finite(self.start, "temperature.start")
+        _finite(self.end, "temperature.end")
+
+
+@dataclass(frozen=True)
+class Supports:
+    clamp: str = "x-min"
+
+    def __post_init__(self):
+        _require(self.clamp in ("x-min", "x-max", "none"), "supports.clamp",
+                 f"expected 'x-min', 'x-max' or 'none', got {self.clamp!r}")
+
+
+FIDELITIES = ("fast", "balanced", "accurate")
+
+
+@dataclass(frozen=True)
+class Model:
+    """Discretisation. ``fidelity`` picks defaults; explicit fields override them."""
+
+    fidelity: str = "balanced"
+    size: Optional[float] = None  # in-plane cell size, mm (along a rectangle's length)
+    size_across: Optional[float] = None  # rectangles: cell size across the width
+    cells_through_thickness: Optional[int] = None  # per ply (layers) or in total (continuous profiles)
+    degree: Optional[int] = None
+    cell: str = "hexahedron"
+    quadrature_degree: Optional[int] = None
+
+    def __post_init__(self):
+        _require(self.fidelity in FIDELITIES, "model.fidelity",
+                 f"expected one of {', '.join(FIDELITIES)}, got {self.fidelity!r}")
+        if self.size is not None:
+            _positive(self.size, "model.size")
+        if self.size_across is not None:
+            _positive(self.size_across, "model.size_across")
+        for name in ("cells_through_thickness", "degree", "quadrature_degree"):
+            value = getattr(self, name)
+            if value is not None:
+                _require(isinstance(value, int) and not isinstance(value, bool) and value >= 1,
+                         f"model.{name}", f"expected a whole number >= 1, got {value!r}")
+        if self.degree is not None:
+            _require(self.degree in (1, 2, 3), "model.degree", f"expected 1, 2 or 3, got {self.degree}")
+        _require(self.cell in ("hexahedron", "tetrahedron"), "model.cell",
+                 f"expected 'hexahedron' or 'tetrahedron', got {self.cell!r}")
+
+
+@dataclass(frozen=True)
+class Solver:
+    method: str = "steps"
+    initial_step: float = 10.0  # K
+    min_step: float = 1e-3
+    max_step: float = 30.0
+    max_iterations: int = 30
+    target_iterations: int = 10
+    rtol: float = 1e-8
+    atol: float = 1e-10
+    stress_predictor: str = "mixed"  # mixed (MIP Newton) | displacement (plain Newton)
+    petsc_options: tuple[tuple[str, str], ...] = ()
+
+    def __post_init__(self):
+        _require(self.method == "steps", "solver.method", f"expected 'steps', got {self.method!r}")
+        for name in ("initial_step", "min_step", "max_step", "rtol", "atol"):
+            _positive(getattr(self, name), f"solver.{name}")
+        _require(self.min_step <= self.initial_step <= self.max_step, "solver.initial_step",
+                 "expected min_step <= initial_step <= max_step")
+        for name in ("max_iterations", "target_iterations"):
+            value = getattr(self, name)
+            _require(isinstance(value, int) and value >= 1, f"solver.{name}", f"expected an integer >= 1, got {value!r}")
+        _require(self.stress_predictor in ("mixed", "displacement"), "solver.stress_predictor",
+                 f"expected 'mixed' or 'displacement', got {self.stress_predictor!r}")
+
+
+@dataclass(frozen=True)
+class Output:
+    every: int = 1
+    centerline: Optional[tuple[tuple[float, float], tuple[float, float]]] = None
+    centerline_points: int = 201
+    vtk: bool = True
+
+    def __post_init__(self):
+        _require(isinstance(self.every, int) and self.every >= 1, "output.every",
+                 f"expected an integer >= 1, got {self.every!r}")
+        _require(isinstance(self.centerline_points, int) and self.centerline_points >= 3,
+                 "output.centerline_points", f"expected an integer >= 3, got {self.centerline_points!r}")
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str = "scene"
+    geometry: Geometry = field(default_factory=Geometry)
+    director: Director = field(default_factory=Director)
+    layers: tuple[Ply, ...] = ()
+    material: Material = field(default_factory=Material)
+    temperature: Temperature = field(default_factory=Temperature)
+    supports: Supports = field(default_factory=Supports)
+    model: Model = field(default_factory=Model)
+    solver: Solver = field(default_factory=Solver)
+    output: Output = field(default_factory=Output)
+
+    def __post_init__(self):
+        _require(isinstance(self.name, str) and self.name.strip() != "", "name", "expected a non-empty string")
+        if self.layers:
+            total = sum(p.fraction for p in self.layers)
+            _require(abs(total - 1.0) < 1e-9, "layers", f"expected ply fractions summing to 1, got {total:.12g}")
+        else:
+            _require(self.director.profile != "layers", "layers", "profile 'layers' needs [[layers]]")
+
+    @property
+    def plies(self) -> tuple[Ply, ...]:
+        """The plies; a continuous profile is one ply holding the whole thickness."""
+        return self.layers if self.layers else (Ply(fraction=1.0),)
+
+    def ply_material(self, index: int) -> Material:
+        ply = self.plies[index]
+        return ply.material if ply.material is not None else self.material
+
+    def with_model(self, **changes) -> "Scene":
+        return replace(self, model=replace(self.model, **changes))
+
+    @classmethod
+    def from_toml(cls, filename: str | Path) -> "Scene":
+        filename = Path(filename)
+        try:
+            text = filename.read_text()
+        except OSError as error:
+            raise SceneError("", f"cannot read scene file {str(filename)!r}: {error.strerror}")
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as error:
+            raise SceneError("", f"{filename.name}: TOML syntax error: {error}")
+        return scene_from_dict(data, base=filename.parent)
+
+
+# --------------------------------------------------------------------------- dict → dataclasses
+
+_TYPES = {float: (int, float), int: (int,), str: (str,), bool: (bool,)}
+
+
+def _check_keys(data: dict, allowed, path: str) -> None:
+    _require(isinstance(data, dict), path or "scene", f"expected a table, got {type(data).__name__}")
+    for key in data:
+        if key not in allowed:
+            where = f"{path}.{key}" if path else key
+            raise SceneError(where, f"unknown key; expected one of: {', '.join(sorted(allowed))}")
+
+
+def _typed(data: dict, key: str, kind, path: str, default=None):
+    if key not in data:
+        return default
+    value = data[key]
+    where = f"{path}.{key}" if path else key
+    ok = isinstance(value, _TYPES[kind]) and not (kind is not bool and isinstance(value, bool))
+    _require(ok, where, f"expected {kind.__name__ if kind is not float else 'a number'}, got {value!r}")
+    return float(value) if kind is float else value
+
+
+def _scalars(data: dict, spec: dict, path: str) -> dict:
+    return {name: _typed(data, name, kind, path) for name, kind in spec.items() if name in data}
+
+
+def _thickness(value, path: str) -> Thickness:
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        _positive(value, path)
+        return Thickness(kind="uniform", value=float(value))
+    _check_keys(value, {"kind", "value", "start", "end", "from", "to", "center", "inner", "outer", "radius"}, path)
+    kind = _typed(value, "kind", str, path, "uniform")
+    kwargs = _scalars(value, {"value": float, "start": float, "end": float, "inner": float, "outer": float,
+                              "radius": float}, path)
+    if "from" in value:
+        kwargs["start_point"] = _point(value["from"], f"{path}.from")
+    if "to" in value:
+        kwargs["end_point"] = _point(value["to"], f"{path}.to")
+    if "center" in value:
+        kwargs["center"] = _point(value["center"], f"{path}.center")
+    required = {"uniform": ("value",), "linear": ("start", "end", "from", "to"),
+                "radial": ("inner", "outer", "radius")}.get(kind, ())
+    for key in required:
+        _require(key in value, f"{path}.{key}", f"required for kind = {kind!r}")
+    return Thickness(kind=kind, **kwargs)
+
+
+def _geometry(data: dict) -> Geometry:
+    p = "geometry"
+    _check_keys(data, {"shape", "length", "width", "vertices", "radius", "angle", "thickness"}, p)
+    kwargs = _scalars(data, {"shape": str, "length": float, "width": float, "radius": float, "angle": float}, p)
+    if "vertices" in data:
+        _require(isinstance(data["vertices"], list), f"{p}.vertices", "expected a list of [x, y]")
+        kwargs["vertices"] = tuple(_point(v, f"{p}.vertices[{i}]") for i, v in enumerate(data["vertices"]))
+    _require("thickness" in data, f"{p}.thickness", "required: a number (mm) or a thickness table")
+    kwargs["thickness"] = _thickness(data["thickness"], f"{p}.thickness")
+    return Geometry(**kwargs)
+
+
+def _director(data: dict) -> Director:
+    p = "director"
+    _check_keys(data, {"profile", "tilt", "angle", "tilt_bottom", "tilt_top", "angle_bottom", "angle_top",
+                       "in_plane"}, p)
+    kwargs = _scalars(data, {"profile": str, "tilt": float, "angle": float, "tilt_bottom": float, "tilt_top": float,
+                             "angle_bottom": float, "angle_top": float}, p)
+    if "in_plane" in data:
+        q = f"{p}.in_plane"
+        _check_keys(data["in_plane"], {"pattern", "angle", "center"}, q)
+        ip = _scalars(data["in_plane"], {"pattern": str, "angle": float}, q)
+        if "center" in data["in_plane"]:
+            ip["center"] = _point(data["in_plane"]["center"], f"{q}.center")
+        kwargs["in_plane"] = InPlane(**ip)
+    return Director(**kwargs)
+
+
+def _table(value, path: str, base: Path, column: str) -> Table:
+    """An inline table {temperature = [...], value = [...]} or 'file.csv' (columns temperature, <column>)."""
+    if isinstance(value, str):
+        cols = read_csv_columns(base / value, ("temperature", column), path)
+        return Table(cols["temperature"], cols[column], path=path)
+    _check_keys(value, {"temperature", "value"}, path)
+    for key in ("temperature", "value"):
+        _require(isinstance(value.get(key), list), f"{path}.{key}", "expected a list of numbers")
+    return Table(tuple(float(t) for t in value["temperature"]), tuple(float(v) for v in value["value"]), path=path)
+
+
+_MATERIAL_SCALARS = {"E_parallel": float, "E_perpendicular": float, "nu_parallel": float, "nu_perpendicular": float,
+                     "G_parallel": float, "alpha_parallel": float, "alpha_perpendicular": float,
+                     "reference_temperature": float, "density": float}
+_MATERIAL_TABLES = {"strain_parallel": "strain_parallel", "strain_perpendicular": "strain_perpendicular",
+                    "modulus_parallel": "E_parallel", "modulus_perpendicular": "E_perpendicular"}
+
+
+def _material(data: dict, path: str, base: Path, parent: Optional[Material] = None) -> Material:
+    _check_keys(data, set(_MATERIAL_SCALARS) | set(_MATERIAL_TABLES), path)
+    kwargs: dict[str, Any] = _scalars(data, _MATERIAL_SCALARS, path)
+    for key, column in _MATERIAL_TABLES.items():
+        if key in data:
+            kwargs[key] = _table(data[key], f"{path}.{key}", base, column)
+    kwargs["path"] = path
+    if parent is not None:
+        return replace(parent, **kwargs)
+    return Material(**kwargs)
+
+
+def _layers(items, base: Path, material: Material) -> tuple[Ply, ...]:
+    _require(isinstance(items, list) and items, "layers", "expected an array of tables [[layers]]")
+    plies = []
+    for i, item in enumerate(items):
+        p = f"layers[{i}]"
+        _check_keys(item, {"fraction", "tilt", "angle", "material"}, p)
+        _require("fraction" in item, f"{p}.fraction", "required: the ply's share of the thickness")
+        kwargs = _scalars(item, {"fraction": float, "tilt": float, "angle": float}, p)
+        if "material" in item:
+            kwargs["material"] = _material(item["material"], f"{p}.material", base, parent=material)
+        plies.append(Ply(index=i, **kwargs))
+    return tuple(plies)
+
+
+def _model(data: dict) -> Model:
+    p = "model"
+    _check_keys(data, {"fidelity", "size", "size_across", "cells_through_thickness", "degree", "cell",
+                       "quadrature_degree"}, p)
+    kwargs = _scalars(data, {"fidelity": str, "size": float, "size_across": float, "cells_through_thickness": int,
+                             "degree": int,
+                             "cell": str, "quadrature_degree": int}, p)
+    return Model(**kwargs)
+
+
+def _solver(data: dict) -> Solver:
+    p = "solver"
+    _check_keys(data, {"method", "initial_step", "min_step", "max_step", "max_iterations", "target_iterations",
+                       "rtol", "atol", "stress_predictor", "petsc_options"}, p)
+    kwargs = _scalars(data, {"method": str, "initial_step": float, "min_step": float, "max_step": float,
+                             "max_iterations": int, "target_iterations": int, "rtol": float, "atol": float,
+                             "stress_predictor": str}, p)
+    if "petsc_options" in data:
+        options = data["petsc_options"]
+        _check_keys(options, set(options) if isinstance(options, dict) else set(), f"{p}.petsc_options")
+        kwargs["petsc_options"] = tuple((str(k), str(v)) for k, v in options.items())
+    return Solver(**kwargs)
+
+
+def _output(data: dict) -> Output:
+    p = "output"
+    _check_keys(data, {"every", "centerline", "centerline_points", "vtk"}, p)
+    kwargs = _scalars(data, {"every": int, "centerline_points": int, "vtk": bool}, p)
+    if "centerline" in data:
+        line = data["centerline"]
+        _require(isinstance(line, list) and len(line) == 2, f"{p}.centerline", "expected [[x0, y0], [x1, y1]]")
+        kwargs["centerline"] = (_point(line[0], f"{p}.centerline[0]"), _point(line[1], f"{p}.centerline[1]"))
+    return Output(**kwargs)
+
+
+def scene_from_dict(data: dict, base: Path = Path(".")) -> Scene:
+    """Build a Scene from parsed TOML, checking every key and type."""
+    sections = {"name", "geometry", "director", "layers", "material", "temperature", "supports", "model", "solver",
+                "output"}
+    _check_keys(data, sections, "")
+    kwargs: dict[str, Any] = {}
+    if "name" in data:
+        kwargs["name"] = _typed(data, "name", str, "")
+    _require("geometry" in data, "geometry", "required section [geometry] is missing")
+    kwargs["geometry"] = _geometry(data["geometry"])
+    material = _material(data.get("material", {}), "material", base)
+    kwargs["material"] = material
+    if "layers" in data:
+        kwargs["layers"] = _layers(data["layers"], base, material)
+        director = _director(data.get("director", {}))
+        extra = set(data.get("director", {})) - {"in_plane", "profile"}
+        _require(not extra, f"director.{sorted(extra)[0]}" if extra else "director",
+                 "with [[layers]], [director] holds only in_plane (each ply has its own tilt and angle)")
+        _require(director.profile in ("uniform", "layers") or "profile" not in data.get("director", {}),
+                 "director.profile", "with [[layers]], expected no profile (or 'layers')")
+        kwargs["director"] = replace(director, profile="layers")
+    else:
+        kwargs["director"] = _director(data.get("director", {}))
+    if "temperature" in data:
+        _check_keys(data["temperature"], {"kind", "start", "end"}, "temperature")
+        kwargs["temperature"] = Temperature(**_scalars(data["temperature"], {"kind": str, "start": float,
+                                                                                "end": float}, "temperature"))
+    if "supports" in data:
+        _check_keys(data["supports"], {"clamp"}, "supports")
+        kwargs["supports"] = Supports(**_scalars(data["supports"], {"clamp": str}, "supports"))
+    if "model" in data:
+        kwargs["model"] = _model(data["model"])
+    if "solver" in data:
+        kwargs["solver"] = _solver(data["solver"])
+    if "output" in data:
+        kwargs["output"] = _output(data["output"])
+    return Scene(**kwargs)
+
+
+def describe(obj, indent: int = 0) -> str:
+    """Readable multi-line dump of a (nested) dataclass, for `lcfilm check`."""
+    pad = "  " * indent
+    lines = []
+    for f in fields(obj):
+        if f.name in ("path", "index", "function"):
+            continue
+        value = getattr(obj, f.name)
+        if hasattr(value, "__dataclass_fields__"):
+            lines.append(f"{pad}{f.name}:")
+            lines.append(describe(value, indent + 1))
+        elif isinstance(value, tuple) and value and hasattr(value[0], "__dataclass_fields__"):
+            for i, item in enumerate(value):
+                lines.append(f"{pad}{f.name}[{i}]:")
+                lines.append(describe(item, indent + 1))
+        else:
+            lines.append(f"{pad}{f.name} = {value!r}")
+    return "\n".join(lines)

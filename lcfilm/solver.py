@@ -1,0 +1,162 @@
+"""PETSc SNES on the film's forms, with the mixed-integration-point Jacobian.
+
+The SNES is Newton with a line search (``basic`` by default: measured to
+be the most robust here, since a backtracking search shortens the large
+rotation steps the mixed Jacobian makes possible). The linear solver is a
+direct LU (MUMPS when PETSc has it): Krylov methods with algebraic
+multigrid diverged on these thin, high-aspect-ratio degree-2 meshes.
+Any PETSc option can be passed on (scene ``[solver.petsc_options]`` or
+``lcfilm run --petsc-option``).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import dolfinx.fem
+import dolfinx.fem.petsc
+from petsc4py import PETSc
+
+from . import _compat
+from .forms import FilmProblem
+from .scene import Solver as SolverSettings
+
+logger = logging.getLogger(__name__)
+
+
+def direct_solver_package() -> str:
+    for package in ("mumps", "superlu_dist", "superlu"):
+        if PETSc.Sys.hasExternalPackage(package):
+            return package
+    return "petsc"
+
+
+@dataclass
+class SolveReport:
+    converged: bool
+    iterations: int
+    reason: int
+    residual_norm: float
+
+
+class NewtonSolver:
+    """SNES wrapper; ``solve(temperature_previous)`` runs Newton at the problem's current temperature."""
+
+    def __init__(self, problem: FilmProblem, settings: SolverSettings, extra_options: dict | None = None):
+        self.problem = problem
+        self.settings = settings
+        self.mixed = settings.stress_predictor == "mixed"
+        self.residual = dolfinx.fem.form(problem.residual_form)
+        self.jacobian = dolfinx.fem.form(problem.jacobian_form)
+        self.b = dolfinx.fem.petsc.create_vector(self.residual)
+        self.A = dolfinx.fem.petsc.create_matrix(self.jacobian)
+        self.x = dolfinx.fem.petsc.create_vector(self.residual)
+        self.x_last = dolfinx.fem.petsc.create_vector(self.residual)
+        self._first_jacobian = True
+        self._stress_temperature_after_first = problem.temperature
+
+        prefix = f"lcfilm_{id(self)}_"
+        options = PETSc.Options()
+        defaults = {
+            "snes_type": "newtonls",
+            "snes_linesearch_type": "basic",
+            "snes_max_it": settings.max_iterations,
+            "snes_rtol": settings.rtol,
+            "snes_atol": settings.atol,
+            "snes_stol": 0.0,
+            # The mixed Newton's first iterates legitimately raise the residual by orders of magnitude.
+            "snes_divergence_tolerance": -1,
+            "snes_max_funcs": 10 * settings.max_iterations + 10,
+            "ksp_type": "preonly",
+            "pc_type": "lu",
+            "pc_factor_mat_solver_type": direct_solver_package(),
+        }
+        if defaults["pc_factor_mat_solver_type"] == "mumps":
+            defaults["mat_mumps_icntl_14"] = 80  # workspace headroom for large 3D factorisations
+            defaults["mat_mumps_icntl_24"] = 1  # detect null pivots instead of failing
+        defaults.update(dict(settings.petsc_options))
+        defaults.update(extra_options or {})
+        for key, value in defaults.items():
+            options[prefix + key.lstrip("-")] = value
+        self._prefix = prefix
+        self._option_keys = list(defaults)
+
+        snes = PETSc.SNES().create(problem.comm)
+        snes.setOptionsPrefix(prefix)
+        snes.setFunction(self._assemble_residual, self.b)
+        snes.setJacobian(self._assemble_jacobian, self.A)
+        snes.setFromOptions()
+        snes.getKSP().setFromOptions()
+        snes.getKSP().getPC().setFromOptions()
+        self.snes = snes
+
+    # ------------------------------------------------------------------ callbacks
+    def _to_function(self, x: PETSc.Vec) -> None:
+        x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        x.copy(_compat.petsc_vec(self.problem.u))
+        self.problem.u.x.scatter_forward()
+
+    def _assemble_residual(self, snes, x: PETSc.Vec, b: PETSc.Vec) -> None:
+        self._to_function(x)
+        with b.localForm() as b_local:
+            b_local.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(b, self.residual)
+        _compat.apply_lifting(b, self.jacobian, self.problem.bcs, x, -1.0)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        _compat.set_bc(b, self.problem.bcs, x, -1.0)
+
+    def _assemble_jacobian(self, snes, x: PETSc.Vec, A: PETSc.Mat, P: PETSc.Mat) -> None:
+        self._to_function(x)
+        problem = self.problem
+        base = _compat.petsc_vec(problem.u_base)
+        if not self.mixed:
+            x.copy(base)
+        elif self._first_jacobian:
+            # Stress of the last converged state (the step's start), held by u_base and ε*_s.
+            self._first_jacobian = False
+        else:
+            if self._stress_temperature_after_first is not None:
+                problem.set_stress_temperature(problem.temperature)
+                self._stress_temperature_after_first = None
+            self.x_last.copy(base)
+        problem.u_base.x.scatter_forward()
+        x.copy(self.x_last)
+        A.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(A, self.jacobian, bcs=problem.bcs)
+        A.assemble()
+
+    # ------------------------------------------------------------------ solve
+    def solve(self, start_temperature: float) -> SolveReport:
+        """Newton from the current ``u`` (the last converged state) at the problem's temperature.
+
+        ``start_temperature`` is the temperature of that converged state: the mixed Newton's first
+        stress is the converged stress there.
+        """
+        problem = self.problem
+        u_vec = _compat.petsc_vec(problem.u)
+        u_vec.copy(self.x)
+        u_vec.copy(_compat.petsc_vec(problem.u_base))
+        problem.u_base.x.scatter_forward()
+        if self.mixed:
+            problem.set_stress_temperature(start_temperature)
+            self._stress_temperature_after_first = problem.temperature
+        self._first_jacobian = True
+        self.snes.solve(None, self.x)
+        reason = self.snes.getConvergedReason()
+        iterations = self.snes.getIterationNumber()
+        norm = self.snes.getFunctionNorm()
+        self._to_function(self.x)
+        if self.mixed:
+            problem.set_stress_temperature(problem.temperature)
+        return SolveReport(converged=reason > 0, iterations=iterations, reason=reason, residual_norm=norm)
+
+    def destroy(self) -> None:
+        self.snes.destroy()
+        self.A.destroy()
+        self.b.destroy()
+        self.x.destroy()
+        self.x_last.destroy()
+        options = PETSc.Options()
+        for key in self._option_keys:
+            options.delValue(self._prefix + key.lstrip("-"))
