@@ -82,6 +82,19 @@ def model_to_mesh(model, comm, rank: int, gdim: int = 3):
     return data[0], data[1], data[2]
 
 
+def create_mesh(comm, cells, x, cell: str):
+    """Distributed mesh of degree-1 ``cell``s (dolfinx vertex ordering) from rank-0 arrays."""
+    import dolfinx.mesh
+
+    if NEW_API:
+        import basix.ufl
+
+        domain = ufl.Mesh(basix.ufl.element("Lagrange", cell, 1, shape=(3,)))
+    else:
+        domain = ufl.Mesh(ufl.VectorElement("Lagrange", ufl.Cell(cell), 1))
+    return dolfinx.mesh.create_mesh(comm, cells, x, domain)
+
+
 def read_msh(filename: str, comm, rank: int = 0, gdim: int = 3):
     """Read a .msh file on ``rank`` and distribute it (dolfinx 0.5.2's read_from_msh is broken)."""
     import gmsh

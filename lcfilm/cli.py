@@ -94,7 +94,7 @@ def cmd_check(args) -> int:
 def cmd_validate(args) -> int:
     from .validation import run_validation
 
-    ok = run_validation(fidelity=args.fidelity, cases=args.case, printer=say)
+    ok = run_validation(fidelity=args.fidelity, wanted=args.case, printer=say)
     return 0 if ok else 1
 
 

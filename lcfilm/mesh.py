@@ -50,18 +50,9 @@ class MeshSpec:
             raise ValueError(f"model.cell: expected 'hexahedron' or 'tetrahedron', got {self.cell!r}")
 
     def key(self) -> str:
-        payload = json.dumps(
-            {
-                "outline": self.geometry.mesh_key(),
-                "plies": [round(f, 12) for f in self.ply_fractions],
-                "size": self.size,
-                "cells": list(self.cells_per_ply),
-                "cell": self.cell,
-                "across": self.size_across,
-                "version": 2,
-            },
-            sort_keys=True,
-        )
+        """Hash of what the cached planar mesh depends on (not the plies or the thickness)."""
+        payload = json.dumps({"outline": self.geometry.mesh_key(), "size": self.size, "across": self.size_across,
+                              "cell": self.cell, "version": 3}, sort_keys=True)
         return hashlib.sha1(payload.encode()).hexdigest()[:16]
 
 
@@ -120,10 +111,10 @@ def _mesh_planar(gmsh, geometry: Geometry, surface: int, size: float, size_acros
         gmsh.model.mesh.setRecombine(2, surface)
         return
     if quads:
-        # Subdivision splits every element into quads of half the size.
+        # Subdivision splits every element into quads of half the size. (Algorithm 8, frontal-quad,
+        # crashes gmsh 4.8 here.)
         gmsh.option.setNumber("Mesh.MeshSizeMax", 2.0 * size)
         gmsh.option.setNumber("Mesh.MeshSizeMin", 1.0 * size)
-        gmsh.option.setNumber("Mesh.Algorithm", 8)
         gmsh.option.setNumber("Mesh.RecombineAll", 1)
         gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 1)
         gmsh.model.mesh.setRecombine(2, surface)
@@ -132,7 +123,8 @@ def _mesh_planar(gmsh, geometry: Geometry, surface: int, size: float, size_acros
         gmsh.option.setNumber("Mesh.MeshSizeMin", 0.5 * size)
 
 
-def _build_msh(spec: MeshSpec, filename: str) -> None:
+def _planar_mesh(spec: MeshSpec) -> tuple[np.ndarray, np.ndarray]:
+    """gmsh 2D mesh of the outline: (points (n, 2), cells (m, 4 quads | 3 triangles), CCW)."""
     import gmsh
 
     # gmsh's signal handler would swallow Ctrl-C from the solver afterwards.
@@ -143,23 +135,29 @@ def _build_msh(spec: MeshSpec, filename: str) -> None:
         quads = spec.cell == "hexahedron"
         surface = _add_outline(gmsh, spec.geometry, spec.size)
         _mesh_planar(gmsh, spec.geometry, surface, spec.size, spec.size_across or spec.size, quads)
-        base = [(2, surface)]
-        volumes = []
-        for fraction, cells in zip(spec.ply_fractions, spec.cells_per_ply):
-            out = gmsh.model.occ.extrude(base, 0, 0, fraction, numElements=[cells], recombine=quads)
-            gmsh.model.occ.synchronize()
-            top = [e for e in out if e[0] == 2][0]
-            volume = [e for e in out if e[0] == 3][0]
-            volumes.append(volume[1])
-            base = [top]
-        gmsh.model.occ.synchronize()
-        for index, volume in enumerate(volumes):
-            gmsh.model.addPhysicalGroup(3, [volume], index + 1)
-        gmsh.model.mesh.generate(3)
-        gmsh.write(filename)
+        gmsh.model.mesh.generate(2)
+        tags, coords, _ = gmsh.model.mesh.getNodes()
+        points = coords.reshape(-1, 3)[:, :2]
+        order = np.argsort(tags)
+        index = np.empty(int(tags.max()) + 1, dtype=np.int64)
+        index[tags[order]] = np.arange(len(tags))
+        element_type = 3 if quads else 2
+        _, element_nodes = gmsh.model.mesh.getElementsByType(element_type, surface)
+        cells = index[element_nodes.astype(np.int64)].reshape(-1, 4 if quads else 3)
+        others = [t for t in gmsh.model.mesh.getElementTypes(2) if t != element_type]
+        if others:
+            raise RuntimeError(f"mesh: gmsh left elements of types {others} in the {spec.geometry.shape} mesh")
         gmsh.model.remove()
     finally:
         gmsh.finalize()
+    # Counter-clockwise cells (positive area), so extruded cells have positive volume.
+    p = points[cells]
+    area = np.sum(p[:, :, 0] * np.roll(p[:, :, 1], -1, axis=1) - np.roll(p[:, :, 0], -1, axis=1) * p[:, :, 1], axis=1)
+    cells[area < 0] = cells[area < 0][:, ::-1]
+    used = np.unique(cells)
+    renumber = np.full(len(points), -1, dtype=np.int64)
+    renumber[used] = np.arange(len(used))
+    return points[used], renumber[cells]
 
 
 def _gmsh_takes_interruptible(gmsh) -> bool:
@@ -171,37 +169,77 @@ def _gmsh_takes_interruptible(gmsh) -> bool:
         return False
 
 
+def layer_fractions(spec: MeshSpec) -> np.ndarray:
+    """Node-layer heights in thickness-fraction coordinates, ply boundaries included."""
+    levels = [0.0]
+    for fraction, cells in zip(spec.ply_fractions, spec.cells_per_ply):
+        start = levels[-1]
+        levels.extend(start + fraction * (k + 1) / cells for k in range(cells))
+    levels[-1] = 1.0
+    return np.array(levels)
+
+
+def extrude(points: np.ndarray, cells: np.ndarray, levels: np.ndarray, cell: str) -> tuple[np.ndarray, np.ndarray]:
+    """Structured extrusion of a 2D mesh through the layers ``levels`` (dolfinx vertex ordering)."""
+    n = len(points)
+    x = np.vstack([np.column_stack([points, np.full(n, z)]) for z in levels])
+    volumes = []
+    for k in range(len(levels) - 1):
+        lo, hi = cells + k * n, cells + (k + 1) * n
+        if cell == "hexahedron":
+            # dolfinx hexahedron: tensor-product order; CCW quad (a, b, c, d) → (a, b, d, c).
+            volumes.append(np.column_stack([lo[:, [0, 1, 3, 2]], hi[:, [0, 1, 3, 2]]]))
+        else:
+            # Prism → 3 tetrahedra. On each side face the diagonal joins the bottom of the lower-numbered
+            # vertex to the top of the higher one, so neighbouring prisms split their shared face alike.
+            order = np.sort(cells, axis=1)
+            p0, q0, r0 = (order[:, i] + k * n for i in range(3))
+            p1, q1, r1 = (order[:, i] + (k + 1) * n for i in range(3))
+            volumes.append(np.vstack([np.column_stack(t) for t in ((p0, q0, r0, r1), (p0, q0, q1, r1),
+                                                                   (p0, p1, q1, r1))]))
+    return x, np.vstack(volumes)
+
+
 def build_mesh(spec: MeshSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> FilmMesh:
-    """Build (or load from the cache) the film mesh and map it to the physical thickness."""
-    path = cache_dir() / f"{spec.key()}.msh"
-    if comm.rank == 0 and not path.exists():
-        logger.info("meshing %s (size %.3g mm, plies %s)", spec.geometry.shape, spec.size, spec.cells_per_ply)
-        fd, tmp = tempfile.mkstemp(suffix=".msh", dir=path.parent)
-        os.close(fd)
-        try:
-            _build_msh(spec, tmp)
+    """Build (or load the cached planar mesh of) the film and map it to the physical thickness."""
+    path = cache_dir() / f"{spec.key()}.npz"
+    x = np.zeros((0, 3))
+    cells = np.zeros((0, 8 if spec.cell == "hexahedron" else 4), dtype=np.int64)
+    if comm.rank == 0:
+        if path.exists():
+            data = np.load(path)
+            points, planar = data["points"], data["cells"]
+        else:
+            logger.info("meshing %s (size %.3g mm)", spec.geometry.shape, spec.size)
+            points, planar = _planar_mesh(spec)
+            fd, tmp = tempfile.mkstemp(suffix=".npz", dir=path.parent)
+            os.close(fd)
+            np.savez(tmp, points=points, cells=planar)
             os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-    comm.barrier()
-    mesh, cell_tags, _ = _compat.read_msh(str(path), comm, 0, gdim=3)
+        x, cells = extrude(points, planar, layer_fractions(spec), spec.cell)
+    mesh = _compat.create_mesh(comm, cells, x, spec.cell)
+    ply_tags = _ply_tags(mesh, spec)
     apply_thickness(mesh, spec.geometry)
-    return FilmMesh(mesh=mesh, ply_tags=cell_tags, spec=spec)
+    return FilmMesh(mesh=mesh, ply_tags=ply_tags, spec=spec)
+
+
+def _ply_tags(mesh, spec: MeshSpec):
+    """Cell tags (ply index + 1) from the cells' thickness fraction, before the thickness map."""
+    import dolfinx.mesh
+
+    tdim = mesh.topology.dim
+    imap = mesh.topology.index_map(tdim)
+    cells = np.arange(imap.size_local + imap.num_ghosts, dtype=np.int32)
+    zeta = dolfinx.mesh.compute_midpoints(mesh, tdim, cells)[:, 2]
+    bounds = np.cumsum(spec.ply_fractions)[:-1]
+    values = (np.searchsorted(bounds, zeta) + 1).astype(np.int32)
+    return dolfinx.mesh.meshtags(mesh, tdim, cells, values)
 
 
 def apply_thickness(mesh, geometry: Geometry) -> None:
     """Map the reference z ∈ [0, 1] (thickness fraction) to z = ζ h(x, y)."""
     x = mesh.geometry.x
     x[:, 2] = x[:, 2] * geometry.thickness.evaluate(x[:, 0], x[:, 1])
-
-
-def mesh_size_estimate(spec: MeshSpec) -> dict:
-    """Rough counts for `lcfilm check` without meshing."""
-    area = spec.geometry.area()
-    cells_2d = area / spec.size**2
-    layers = sum(spec.cells_per_ply)
-    return {"cells": int(round(cells_2d * layers * (6 if spec.cell == "tetrahedron" else 1)))}
 
 
 def ply_index_per_cell(film: FilmMesh) -> np.ndarray:

@@ -1,0 +1,181 @@
+"""Analytical validation cases: the scenes, their closed-form answers, and the comparison table.
+
+Each case is a scene plus the local radius of curvature r_c(s) that theory
+predicts along the strip; the computed r_c is the reference-arc-length
+derivative of the centerline's bending rotation, averaged over a window of
+±5 % of the length, at stations away from the clamp and the free end.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+from typing import Callable
+
+import numpy as np
+
+from .analytical import splay_curvature, timoshenko_curvature
+from .metrics import CenterlineShape
+from .scene import Director, Geometry, Material, Model, Ply, Scene, Solver, Temperature, Thickness
+
+STATIONS = (0.2, 0.35, 0.5, 0.65, 0.8)  # fractions of the length
+WINDOW = 0.05
+TOLERANCE = {"fast": 0.25, "balanced": 0.04, "accurate": 0.015}  # relative, on r_c
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    scene: Scene
+    expected_radius: Callable[[np.ndarray], np.ndarray]  # r_c at reference arc lengths s
+    description: str
+
+
+def windowed_curvature(shape: CenterlineShape, s: np.ndarray, window: float) -> np.ndarray:
+    """(θ(s + w) − θ(s − w)) / 2w: mean curvature over a window, insensitive to the kinks of C0 elements."""
+    s_mid = 0.5 * (shape.s[1:] + shape.s[:-1])
+    theta = shape.tangent_angle[: len(s_mid)]
+    return (np.interp(s + window, s_mid, theta) - np.interp(s - window, s_mid, theta)) / (2 * window)
+
+
+def _strip(name: str, thickness: Thickness, plies: tuple[Ply, ...], material: Material, end: float,
+           director: Director | None = None, length: float = 20.0, width: float = 5.0) -> Scene:
+    return Scene(name=name, geometry=Geometry(shape="rectangle", length=length, width=width, thickness=thickness),
+                 director=director or Director(profile="layers"), layers=plies, material=material,
+                 temperature=Temperature(start=material.reference_temperature, end=end), solver=Solver())
+
+
+def bilayer_scene(name: str, modulus_ratio: float, bottom_fraction: float = 0.5, delta_T: float = 90.0,
+                  thickness: Thickness | None = None) -> Scene:
+    """Homeotropic bottom / planar top bilayer of the seed; bottom ply E1 = 1000 MPa, top E1 / modulus_ratio."""
+    material = Material(E_parallel=1000.0, E_perpendicular=1000.0, nu_parallel=0.3, nu_perpendicular=0.3,
+                        alpha_parallel=-9.0e-5, alpha_perpendicular=2.7e-4, reference_temperature=20.0)
+    E2 = 1000.0 / modulus_ratio
+    top_material = replace(material, E_parallel=E2, E_perpendicular=E2, path="layers[1].material")
+    plies = (Ply(fraction=bottom_fraction, tilt=90.0, index=0),
+             Ply(fraction=1.0 - bottom_fraction, tilt=0.0, material=top_material, index=1))
+    thickness = thickness or Thickness(kind="linear", start=0.05, end=0.02, start_point=(0.0, 0.0),
+                                       end_point=(20.0, 0.0))
+    return _strip(name, thickness, plies, material, 20.0 + delta_T)
+
+
+def _bilayer_expectation(scene: Scene) -> Callable[[np.ndarray], np.ndarray]:
+    bottom, top = scene.plies
+    m = bottom.fraction / top.fraction
+    n = scene.ply_material(0).E_parallel / scene.ply_material(1).E_parallel
+    T = scene.temperature.end
+    mat = scene.material
+    # Mismatch along x: the homeotropic ply expands by ε⊥, the planar one by ε∥.
+    eps_par, eps_perp = mat.strains(T)
+    mismatch = eps_perp - eps_par
+    thickness = scene.geometry.thickness
+
+    def radius(s):
+        return 1.0 / timoshenko_curvature(thickness.evaluate(s, 0 * s), mismatch, m, n)
+
+    return radius
+
+
+def splay_scene(name: str = "splay", thickness: float = 0.03, delta_T: float = 30.0) -> Scene:
+    material = Material(E_parallel=1000.0, E_perpendicular=1000.0, nu_parallel=0.3, nu_perpendicular=0.3,
+                        alpha_parallel=-9.0e-5, alpha_perpendicular=2.7e-4, reference_temperature=20.0)
+    return Scene(name=name, geometry=Geometry(shape="rectangle", length=20.0, width=5.0,
+                                              thickness=Thickness(kind="uniform", value=thickness)),
+                 director=Director(profile="splay", tilt_bottom=90.0, tilt_top=0.0), material=material,
+                 temperature=Temperature(start=20.0, end=20.0 + delta_T), solver=Solver())
+
+
+def _splay_expectation(scene: Scene) -> Callable[[np.ndarray], np.ndarray]:
+    eps_par, eps_perp = scene.material.strains(scene.temperature.end)
+    h = scene.geometry.thickness.value
+
+    def radius(s):
+        return np.full_like(np.asarray(s, dtype=float), 1.0 / float(splay_curvature(eps_par - eps_perp, h)))
+
+    return radius
+
+
+def splay_curvature_of_cells(scene: Scene, cells: int) -> float:
+    """Beam curvature of the splay profile as ``cells`` DG0 cells hold it (constant at each cell's midpoint).
+
+    Equal moduli: κ = 12/h³ Σ_cells ε*_xx(ζ_mid) ∫_cell (z − h/2) dz, exact for the piecewise-constant profile.
+    """
+    eps_par, eps_perp = scene.material.strains(scene.temperature.end)
+    edges = np.linspace(0.0, 1.0, cells + 1)
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    tilt = np.radians(scene.director.tilt_bottom + (scene.director.tilt_top - scene.director.tilt_bottom) * mid)
+    eps_xx = eps_perp + (eps_par - eps_perp) * np.cos(tilt) ** 2
+    moment = np.sum(eps_xx * ((edges[1:] - 0.5) ** 2 - (edges[:-1] - 0.5) ** 2) / 2.0)
+    return float(-12.0 * moment / scene.geometry.thickness.value)
+
+
+def cases() -> list[Case]:
+    out = []
+    for name, ratio, description in (("bilayer-M1", 1.0, "Timoshenko, E1 = E2"),
+                                     ("bilayer-M3", 2.0, "Timoshenko, E1 = 2 E2"),
+                                     ("bilayer-M4", 10.0, "Timoshenko, E1 = 10 E2")):
+        scene = bilayer_scene(name, ratio)
+        out.append(Case(name, scene, _bilayer_expectation(scene), description + ", taper 50→20 µm, ΔT 90 K"))
+    scene = bilayer_scene("bilayer-M2", 1.0)
+    out.insert(1, Case("bilayer-M2", scene, _bilayer_expectation(scene),
+                       "Timoshenko, E1 = E2, in-plane cells halved"))
+    scene = bilayer_scene("bilayer-unequal", 2.0, bottom_fraction=0.3, delta_T=40.0,
+                          thickness=Thickness(kind="uniform", value=0.04))
+    out.append(Case("bilayer-unequal", scene, _bilayer_expectation(scene),
+                    "Timoshenko general form, plies 30/70 %, E1 = 2 E2, 40 µm, ΔT 40 K"))
+    scene = splay_scene()
+    out.append(Case("splay", scene, _splay_expectation(scene), "laminate theory, splay 90°→0°, 30 µm, ΔT 30 K"))
+    return out
+
+
+def prepare(case: Case, fidelity: str) -> Scene:
+    scene = replace(case.scene, model=Model(fidelity=fidelity))
+    if case.name == "bilayer-M2":
+        from .fidelity import resolve
+
+        disc = resolve(scene)
+        scene = replace(scene, model=Model(fidelity=fidelity, size=disc.size / 2))
+    return scene
+
+
+def compare(case: Case, shape: CenterlineShape, length: float) -> list[tuple[float, float, float]]:
+    """(s, expected r_c, computed r_c) at the stations."""
+    s = np.array(STATIONS) * length
+    computed = 1.0 / windowed_curvature(shape, s, WINDOW * length)
+    expected = case.expected_radius(s)
+    return list(zip(s.tolist(), np.asarray(expected).tolist(), computed.tolist()))
+
+
+def run_validation(fidelity: str = "balanced", wanted: list[str] | None = None, printer=print) -> bool:
+    from .api import solve
+
+    selected = [c for c in cases() if not wanted or c.name in wanted]
+    if wanted and len(selected) != len(wanted):
+        known = ", ".join(c.name for c in cases())
+        raise ValueError(f"--case: unknown case in {wanted}; known: {known}")
+    tolerance = TOLERANCE[fidelity]
+    printer(f"lcfilm validate --fidelity {fidelity}: local radius of curvature r_c (mm), tolerance "
+            f"{100 * tolerance:.1f} %")
+    printer(f"{'case':<16} {'s (mm)':>7} {'expected':>10} {'computed':>10} {'error %':>8}  {'DOFs':>7} {'time s':>7}")
+    all_ok = True
+    for case in selected:
+        scene = prepare(case, fidelity)
+        tick = time.perf_counter()
+        result = solve(scene)
+        elapsed = time.perf_counter() - tick
+        if not result.completed:
+            printer(f"{case.name:<16} FAILED: {result.message}")
+            all_ok = False
+            continue
+        rows = compare(case, result.shape, scene.geometry.length)
+        worst = 0.0
+        for k, (s, expected, computed) in enumerate(rows):
+            error = (computed - expected) / expected
+            worst = max(worst, abs(error))
+            tail = f"  {result.dofs:>7d} {elapsed:>7.1f}" if k == 0 else ""
+            printer(f"{case.name if k == 0 else '':<16} {s:>7.2f} {expected:>10.5f} {computed:>10.5f} "
+                    f"{100 * error:>+8.2f}{tail}")
+        ok = worst <= tolerance
+        all_ok &= ok
+        printer(f"{'':<16} {'max |error|':>29} {100 * worst:>8.2f}  {'ok' if ok else 'FAIL'}  ({case.description})")
+    return all_ok

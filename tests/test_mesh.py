@@ -1,0 +1,75 @@
+"""Meshes: shapes, thickness profiles and plies have the volumes geometry says."""
+
+import math
+
+import dolfinx.fem
+import numpy as np
+import pytest
+import ufl
+from mpi4py import MPI
+
+from lcfilm.mesh import MeshSpec, build_mesh, cache_dir, ply_index_per_cell
+from lcfilm.scene import Geometry, Thickness
+
+
+def volume(film, ply=None) -> float:
+    dx = ufl.Measure("dx", domain=film.mesh, subdomain_data=film.ply_tags)
+    measure = dx if ply is None else dx(ply + 1)
+    one = dolfinx.fem.Constant(film.mesh, 1.0)
+    local = dolfinx.fem.assemble_scalar(dolfinx.fem.form(one * measure))
+    return film.mesh.comm.allreduce(local, op=MPI.SUM)
+
+
+@pytest.mark.parametrize(
+    "geometry, area",
+    [
+        (Geometry(shape="rectangle", length=4.0, width=1.0), 4.0),
+        (Geometry(shape="polygon", vertices=((0, 0), (3, 0), (0, 2))), 3.0),
+        (Geometry(shape="disk", radius=2.0), math.pi * 4.0),
+        (Geometry(shape="sector", radius=2.0, angle=90.0), math.pi),
+    ],
+)
+@pytest.mark.parametrize("cell", ["hexahedron", "tetrahedron"])
+def test_shape_volume(geometry, area, cell):
+    h = 0.05
+    geometry = Geometry(**{**geometry.__dict__, "thickness": Thickness(kind="uniform", value=h)})
+    film = build_mesh(MeshSpec(geometry, (1.0,), 0.25, (2,), cell))
+    assert film.mesh.topology.cell_type.name == cell
+    # Curved outlines are polygonal: the error is O(size²/R²).
+    assert volume(film) == pytest.approx(area * h, rel=2e-2 if geometry.shape in ("disk", "sector") else 1e-12)
+
+
+def test_linear_taper_and_plies():
+    thickness = Thickness(kind="linear", start=0.05, end=0.02, start_point=(0.0, 0.0), end_point=(10.0, 0.0))
+    geometry = Geometry(shape="rectangle", length=10.0, width=2.0, thickness=thickness)
+    film = build_mesh(MeshSpec(geometry, (0.3, 0.7), 0.5, (1, 2)))
+    total = 10.0 * 2.0 * 0.035
+    assert volume(film) == pytest.approx(total, rel=1e-12)
+    assert volume(film, 0) == pytest.approx(0.3 * total, rel=1e-12)
+    assert volume(film, 1) == pytest.approx(0.7 * total, rel=1e-12)
+    plies = ply_index_per_cell(film)
+    assert set(np.unique(plies[: film.mesh.topology.index_map(3).size_local])) <= {0, 1}
+    z = film.mesh.geometry.x
+    assert z[:, 2].max() <= 0.05 + 1e-12
+
+
+def test_radial_thickness_volume():
+    thickness = Thickness(kind="radial", center=(0.0, 0.0), inner=0.05, outer=0.02, radius=2.0)
+    film = build_mesh(MeshSpec(Geometry(shape="disk", radius=2.0, thickness=thickness), (1.0,), 0.2, (1,)))
+    # ∫ h dA = 2π ∫ (0.05 − 0.03 r/2) r dr over [0, 2] = 2π (0.1 − 0.08)
+    assert volume(film) == pytest.approx(2 * math.pi * (0.05 * 2.0 - 0.03 * 8.0 / 6.0), rel=2e-2)
+
+
+def test_meshes_are_cached():
+    geometry = Geometry(shape="rectangle", length=3.0, width=1.0, thickness=Thickness(value=0.1))
+    spec = MeshSpec(geometry, (1.0,), 0.5, (1,))
+    build_mesh(spec)
+    path = cache_dir() / f"{spec.key()}.npz"
+    assert path.exists()
+    stamp = path.stat().st_mtime_ns
+    build_mesh(spec)
+    assert path.stat().st_mtime_ns == stamp
+    # The thickness is applied after meshing, so it does not enter the key.
+    other = MeshSpec(Geometry(shape="rectangle", length=3.0, width=1.0, thickness=Thickness(value=0.2)),
+                     (1.0,), 0.5, (1,))
+    assert other.key() == spec.key()

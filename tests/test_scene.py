@@ -1,0 +1,133 @@
+"""Scene validation: bad input is rejected before meshing, naming the key and what was expected."""
+
+import pytest
+
+from conftest import run_cli
+
+from lcfilm.scene import Material, Ply, Scene, SceneError, Table, Thickness
+
+GOOD = """
+name = "ok"
+[geometry]
+shape = "rectangle"
+length = 10.0
+width = 2.0
+thickness = 0.05
+[director]
+profile = "splay"
+tilt_bottom = 90.0
+tilt_top = 0.0
+[material]
+E_parallel = 1000.0
+[temperature]
+start = 20.0
+end = 60.0
+"""
+
+
+def test_good_scene_parses(write_scene):
+    scene = Scene.from_toml(write_scene(GOOD))
+    assert scene.director.profile == "splay"
+    assert scene.geometry.thickness.value == 0.05
+    assert scene.material.E_parallel == 1000.0
+
+
+@pytest.mark.parametrize(
+    "change, key, expected",
+    [
+        (("[material]", "[material]\ncolour = 3"), "material.colour", "unknown key"),
+        (("length = 10.0", 'length = "ten"'), "geometry.length", "expected a number"),
+        (("thickness = 0.05", "thickness = -0.01"), "geometry.thickness", "positive"),
+        (("thickness = 0.05", 'thickness = { kind = "linear", start = 0.0, end = 0.02, from = [0, 0], '
+          "to = [10, 0] }"), "geometry.thickness.start", "positive"),
+        (("E_parallel = 1000.0", "E_parallel = 1000.0\nnu_parallel = 0.8"), "material.nu_parallel", "|nu_parallel| <"),
+        (("E_parallel = 1000.0", "E_parallel = 1000.0\nnu_perpendicular = 1.2"), "material.nu_perpendicular",
+         "-1 < nu_perpendicular < 1"),
+        (('shape = "rectangle"', 'shape = "hexagon"'), "geometry.shape", "expected 'rectangle'"),
+        (('profile = "splay"', 'profile = "zigzag"'), "director.profile", "expected 'uniform'"),
+        (('[temperature]', '[director.in_plane]\npattern = "spiral"\n[temperature]'), "director.in_plane.pattern",
+         "expected 'uniform'"),
+        (("[temperature]", "[supports]\nclamp = 'y-min'\n[temperature]"), "supports.clamp", "expected 'x-min'"),
+        (("[temperature]", "[model]\nfidelity = 'ultra'\n[temperature]"), "model.fidelity", "expected one of"),
+    ],
+)
+def test_bad_scene_names_the_key(write_scene, change, key, expected):
+    old, new = change
+    text = GOOD.replace(old, new, 1)
+    assert text != GOOD
+    with pytest.raises(SceneError) as info:
+        Scene.from_toml(write_scene(text))
+    assert info.value.path == key
+    assert expected in str(info.value)
+
+
+def test_layer_fractions_must_sum_to_one(write_scene):
+    text = GOOD.replace('[director]\nprofile = "splay"\ntilt_bottom = 90.0\ntilt_top = 0.0\n',
+                        "[[layers]]\nfraction = 0.5\ntilt = 90.0\n[[layers]]\nfraction = 0.4\ntilt = 0.0\n")
+    with pytest.raises(SceneError) as info:
+        Scene.from_toml(write_scene(text))
+    assert info.value.path == "layers"
+    assert "summing to 1" in str(info.value)
+
+
+def test_toml_syntax_error_gives_the_line(write_scene):
+    with pytest.raises(SceneError) as info:
+        Scene.from_toml(write_scene(GOOD.replace("width = 2.0", "width = = 2.0")))
+    assert "line 6" in str(info.value)  # GOOD starts with a blank line
+
+
+def test_cli_check_exits_2_without_traceback(write_scene):
+    path = write_scene(GOOD.replace("[material]", "[material]\ncolour = 3"))
+    result = run_cli("check", str(path))
+    assert result.returncode == 2
+    assert "material.colour" in result.stderr
+    assert "Traceback" not in result.stderr + result.stdout
+
+
+def test_cli_check_prints_resolved_model(write_scene):
+    result = run_cli("check", str(write_scene(GOOD)))
+    assert result.returncode == 0, result.stderr
+    assert "cells_per_ply" in result.stdout and "DOFs" in result.stdout
+
+
+def test_per_ply_material_overrides(write_scene):
+    text = GOOD.replace('[director]\nprofile = "splay"\ntilt_bottom = 90.0\ntilt_top = 0.0\n',
+                        "[[layers]]\nfraction = 0.5\ntilt = 90.0\n[[layers]]\nfraction = 0.5\ntilt = 0.0\n"
+                        "material = { E_parallel = 500.0, E_perpendicular = 500.0 }\n")
+    scene = Scene.from_toml(write_scene(text))
+    assert scene.ply_material(0).E_parallel == 1000.0
+    assert scene.ply_material(1).E_parallel == 500.0
+    assert scene.ply_material(1).alpha_parallel == scene.material.alpha_parallel
+
+
+def test_tables_from_csv_and_interpolation(write_scene, tmp_path):
+    (tmp_path / "strain.csv").write_text("temperature,strain_parallel,strain_perpendicular\n"
+                                         "20,0,0\n60,-0.004,0.012\n100,-0.01,0.02\n")
+    text = GOOD.replace("E_parallel = 1000.0", 'E_parallel = 1000.0\nstrain_parallel = "strain.csv"\n'
+                        'strain_perpendicular = "strain.csv"')
+    scene = Scene.from_toml(write_scene(text))
+    par, perp = scene.material.strains(40.0)
+    assert par == pytest.approx(-0.002)
+    assert perp == pytest.approx(0.006)
+    assert scene.material.strains(200.0) == (pytest.approx(-0.01), pytest.approx(0.02))
+
+
+def test_missing_csv_column_is_named(write_scene, tmp_path):
+    (tmp_path / "strain.csv").write_text("temperature,eps\n20,0\n60,1\n")
+    text = GOOD.replace("E_parallel = 1000.0", 'E_parallel = 1000.0\nstrain_parallel = "strain.csv"\n'
+                        'strain_perpendicular = "strain.csv"')
+    with pytest.raises(SceneError) as info:
+        Scene.from_toml(write_scene(text))
+    assert info.value.path == "material.strain_parallel"
+    assert "lacks columns" in str(info.value)
+
+
+def test_dataclasses_validate_in_python():
+    with pytest.raises(SceneError, match="geometry.thickness"):
+        Thickness(kind="uniform", value=0.0)
+    with pytest.raises(SceneError, match="layers\\[2\\].fraction"):
+        Ply(fraction=1.5, index=2)
+    with pytest.raises(SceneError, match="increasing"):
+        Table((20.0, 10.0), (0.0, 1.0))
+    with pytest.raises(SceneError, match="material.E_parallel"):
+        Material(E_parallel=-1.0)
