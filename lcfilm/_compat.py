@@ -116,7 +116,7 @@ def geometry_dofmap(mesh) -> np.ndarray:
     dofmap = mesh.geometry.dofmap
     if isinstance(dofmap, np.ndarray):
         return dofmap
-    return dofmap.array.reshape(-1, dofmap.num_links(0) if dofmap.num_nodes else 0)
+    return dofmap.array.reshape(dofmap.num_nodes, -1)
 
 
 def bounding_box_tree(mesh):

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import dolfinx
 import dolfinx.fem
+import dolfinx.io
 from mpi4py import MPI
 from petsc4py import PETSc
 
@@ -74,7 +75,10 @@ class ResultsWriter:
         tilt.x.array[cells] = np.degrees(np.arcsin(np.clip(np.abs(problem.directors[:, 2]), 0.0, 1.0)))
         self.temperature_field = dolfinx.fem.Function(Q, name="temperature")
         self.cell_fields += [tilt, self.temperature_field, problem.ply_id]
-        self._vtk = _compat.vtk_file(self.comm, str(self.directory / "film.pvd"))
+        # Degree-2 fields (curved cells) for ParaView; dolfinx writes VTU 2.2, which meshio cannot read,
+        # so vertex values are also written as plain VTU frames (meshio) indexed by frames.pvd.
+        self._vtk = _compat.vtk_file(self.comm, str(self.directory / "film_p2.pvd"))
+        self._frames = VertexFrames(problem, self.directory)
 
     def write_summary(self, summary: dict) -> None:
         if self.root:
@@ -92,8 +96,67 @@ class ResultsWriter:
             return
         self.temperature_field.x.array[:] = temperature
         self._vtk.write_function([self.problem.u, *self.cell_fields], temperature)
+        self._frames.write(temperature, {f.name: f for f in self.cell_fields})
 
     def close(self) -> None:
         if self._vtk is not None:
             self._vtk.close()
             self._vtk = None
+
+
+class VertexFrames:
+    """The deformed film as plain VTU files (vertex displacement, cell data), gathered on rank 0.
+
+    Geometry nodes are numbered by their index in the mesh input (the mesh is built on rank 0), so
+    the ranks' pieces join into one grid.
+    """
+
+    def __init__(self, problem, directory: Path):
+        self.problem = problem
+        self.directory = directory / "frames"
+        self.comm = problem.mesh.comm
+        mesh = problem.mesh
+        self.P1 = _compat.vector_space(mesh, "Lagrange", 1)
+        self.vertex_u = dolfinx.fem.Function(self.P1)
+        tdim = mesh.topology.dim
+        self.owned_cells = mesh.topology.index_map(tdim).size_local
+        geometry = _compat.geometry_dofmap(mesh)[: self.owned_cells]
+        p1 = np.array([self.P1.dofmap.cell_dofs(c) for c in range(self.owned_cells)], dtype=np.int64)
+        inputs = np.asarray(mesh.geometry.input_global_indices, dtype=np.int64)
+        self.cells_global = inputs[geometry]
+        self.node_global = self.cells_global.ravel()
+        self.node_p1 = p1.ravel()
+        self.node_x = mesh.geometry.x[geometry.ravel()]
+        self.cell_type = "hexahedron" if geometry.shape[1] == 8 else "tetra"
+        # dolfinx's tensor-product hexahedron order → VTK's counter-clockwise order.
+        self.vtk_order = [0, 1, 3, 2, 4, 5, 7, 6] if geometry.shape[1] == 8 else [0, 1, 2, 3]
+        self.frames: list[tuple[float, str]] = []
+        if self.comm.rank == 0:
+            self.directory.mkdir(parents=True, exist_ok=True)
+
+    def write(self, temperature: float, cell_fields: dict) -> None:
+        import meshio
+
+        self.vertex_u.interpolate(self.problem.u)
+        u = self.vertex_u.x.array.reshape(-1, 3)[self.node_p1]
+        cell_values = {name: f.x.array[self.problem.cell_dofs_scalar[: self.owned_cells]]
+                       for name, f in cell_fields.items()}
+        pieces = self.comm.gather((self.node_global, self.node_x, u, self.cells_global, cell_values), root=0)
+        if self.comm.rank != 0:
+            return
+        ids = np.concatenate([p[0] for p in pieces])
+        unique, first = np.unique(ids, return_index=True)
+        x = np.concatenate([p[1] for p in pieces])[first]
+        disp = np.concatenate([p[2] for p in pieces])[first]
+        renumber = np.full(unique.max() + 1, -1, dtype=np.int64)
+        renumber[unique] = np.arange(len(unique))
+        cells = renumber[np.concatenate([p[3] for p in pieces])][:, self.vtk_order]
+        data = {name: [np.concatenate([p[4][name] for p in pieces])] for name in cell_fields}
+        name = f"film_{len(self.frames):04d}.vtu"
+        meshio.write(self.directory / name, meshio.Mesh(x, [(self.cell_type, cells)],
+                                                         point_data={"displacement": disp}, cell_data=data))
+        self.frames.append((temperature, name))
+        datasets = "\n".join(f'    <DataSet timestep="{t:.10g}" part="0" file="frames/{n}"/>' for t, n in self.frames)
+        (self.directory.parent / "film.pvd").write_text(
+            '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
+            f"{datasets}\n  </Collection>\n</VTKFile>\n")

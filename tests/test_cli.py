@@ -1,0 +1,127 @@
+"""The command line: results directory, exit codes, failure keeps the converged steps, mpirun -n 2."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, run_cli
+
+SCENE = """
+name = "cli-bilayer"
+[geometry]
+shape = "rectangle"
+length = 10.0
+width = 2.0
+thickness = { kind = "linear", start = 0.05, end = 0.03, from = [0, 0], to = [10, 0] }
+[[layers]]
+fraction = 0.5
+tilt = 90.0
+[[layers]]
+fraction = 0.5
+tilt = 0.0
+[material]
+E_parallel = 1000.0
+E_perpendicular = 1000.0
+[temperature]
+start = 20.0
+end = 50.0
+[model]
+size = 0.5
+size_across = 1.0
+cells_through_thickness = 1
+[output]
+every = 2
+"""
+
+
+def test_run_writes_the_results_directory(write_scene, tmp_path):
+    out = tmp_path / "results"
+    result = run_cli("run", str(write_scene(SCENE)), "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "completed"
+    for key in ("name", "message", "versions", "ranks", "dofs", "wall_time_s", "steps", "final"):
+        assert key in summary
+    assert set(summary["versions"]) == {"lcfilm", "dolfinx", "petsc"}
+    assert summary["final"] == summary["steps"][-1]
+    assert summary["final"]["temperature"] == pytest.approx(50.0)
+    assert summary["final"]["turns"] > 0.1  # bends towards +z: planar top contracts
+    assert len(summary["final"]["tip"]) == 3
+    temps = [s["temperature"] for s in summary["steps"]]
+    assert temps == sorted(temps) and temps[0] == 20.0
+    with open(out / "centerline.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert list(rows[0]) == ["step", "temperature", "s", "x", "y", "z"]
+    steps = sorted({int(r["step"]) for r in rows})
+    assert steps[0] == 0 and steps[-1] == summary["final"]["step"]
+    assert (out / "film.pvd").exists()
+
+
+def test_deformed_film_is_readable_by_meshio(write_scene, tmp_path):
+    meshio = pytest.importorskip("meshio")
+    out = tmp_path / "results"
+    assert run_cli("run", str(write_scene(SCENE)), "--out", str(out)).returncode == 0
+    summary = json.loads((out / "summary.json").read_text())
+    frames = sorted((out / "frames").glob("film_*.vtu"))
+    assert len(frames) >= 2 and (out / "film.pvd").exists()
+    mesh = meshio.read(frames[-1])
+    assert mesh.cells[0].type == "hexahedron"
+    displacement = mesh.point_data["displacement"]
+    assert displacement.shape == (len(mesh.points), 3)
+    # The deformed tip (x = L, mid-width, mid-thickness) lies among the deformed vertices.
+    deformed = mesh.points + displacement
+    tip = np.array(summary["final"]["tip"])
+    assert np.min(np.linalg.norm(deformed - tip, axis=1)) < 0.05
+    assert {"director_z", "ply", "temperature"} <= set(mesh.cell_data)
+    assert np.allclose(mesh.cell_data["temperature"][0], summary["final"]["temperature"])
+
+
+def test_failed_solve_exits_1_and_keeps_converged_steps(write_scene, tmp_path):
+    text = SCENE.replace("[output]", "[solver]\ninitial_step = 10.0\nmin_step = 2.0\nmax_iterations = 3\n"
+                         "[output]")
+    out = tmp_path / "results"
+    result = run_cli("run", str(write_scene(text)), "--out", str(out))
+    assert result.returncode == 1
+    assert "did not converge" in result.stdout
+    assert "Traceback" not in result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "failed"
+    assert "did not converge beyond" in summary["message"]
+    assert summary["steps"][0]["temperature"] == 20.0
+    assert summary["final"] == summary["steps"][-1]
+
+
+def test_petsc_options_reach_the_solver(write_scene, tmp_path):
+    result = run_cli("run", str(write_scene(SCENE)), "--out", str(tmp_path / "r"),
+                     "--petsc-option", "snes_max_it=1")
+    assert result.returncode == 1  # one Newton iteration cannot converge
+
+
+@pytest.mark.mpi
+def test_mpirun_two_ranks_gives_the_serial_answer(write_scene, tmp_path):
+    path = write_scene(SCENE)
+    serial, parallel = tmp_path / "serial", tmp_path / "parallel"
+    assert run_cli("run", str(path), "--out", str(serial)).returncode == 0
+    result = run_cli("run", str(path), "--out", str(parallel), mpi=2)
+    assert result.returncode == 0, result.stderr
+    a = json.loads((serial / "summary.json").read_text())
+    b = json.loads((parallel / "summary.json").read_text())
+    assert b["ranks"] == 2 and a["ranks"] == 1
+    assert b["final"]["turns"] == pytest.approx(a["final"]["turns"], rel=1e-6)
+    assert b["final"]["tip"] == pytest.approx(a["final"]["tip"], rel=1e-6, abs=1e-9)
+    assert result.stdout.count("results in") == 1  # rank 0 alone prints
+    meshio = pytest.importorskip("meshio")
+    frames = [meshio.read(sorted((d / "frames").glob("*.vtu"))[-1]) for d in (serial, parallel)]
+    assert len(frames[1].cells[0].data) == len(frames[0].cells[0].data)
+    tips = [np.max(f.points[:, 0] + f.point_data["displacement"][:, 0]) for f in frames]
+    assert tips[1] == pytest.approx(tips[0], rel=1e-9)
+
+
+def test_check_and_help():
+    assert run_cli("--help").returncode == 0
+    for command in ("run", "check", "validate"):
+        assert run_cli(command, "--help").returncode == 0
+    result = run_cli("check", str(ROOT / "demos" / "bilayer_m1.toml"))
+    assert result.returncode == 0, result.stderr

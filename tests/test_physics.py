@@ -1,0 +1,88 @@
+"""Analytical validation in the test suite's budget: small rotations exactly, large ones at fast settings.
+
+The full-size cases (ΔT = 90 K, several turns, `accurate`) run in
+`lcfilm validate --fidelity accurate` and `benchmarks/fidelity.py`.
+"""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from lcfilm.analytical import splay_curvature, tapered_spiral_rotation
+from lcfilm.api import solve
+from lcfilm.scene import Model, Temperature, Thickness
+from lcfilm.validation import (STATIONS, _bilayer_expectation, bilayer_scene, splay_curvature_of_cells,
+                               splay_scene, windowed_curvature)
+
+
+def radius_errors(scene, result):
+    s = np.array(STATIONS) * scene.geometry.length
+    computed = 1.0 / windowed_curvature(result.shape, s, 0.05 * scene.geometry.length)
+    expected = _bilayer_expectation(scene)(s)
+    return (computed - expected) / expected
+
+
+@pytest.mark.parametrize("ratio, bottom", [(1.0, 0.5), (10.0, 0.5), (2.0, 0.3)])
+def test_bilayer_small_rotation_matches_timoshenko(ratio, bottom):
+    """ΔT = 2 K: the linear regime, where Timoshenko's formula is exact up to discretisation (< 1 %)."""
+    scene = bilayer_scene("small", ratio, bottom_fraction=bottom, delta_T=2.0)
+    scene = replace(scene, model=Model(size=0.5, size_across=2.5, cells_through_thickness=1))
+    result = solve(scene)
+    assert result.completed
+    errors = radius_errors(scene, result)
+    assert np.max(np.abs(errors)) < 0.01, errors
+
+
+def test_bilayer_rolls_several_turns_fast():
+    """ΔT = 90 K at `fast`: the total rotation follows ∫κ ds of Timoshenko's local curvature (log taper)."""
+    scene = replace(bilayer_scene("m1", 1.0), model=Model(fidelity="fast"))
+    result = solve(scene)
+    assert result.completed, result.message
+    expected_turns = tapered_spiral_rotation(1.5 * 3.6e-4 * 90.0, 20.0, 0.05, 0.02) / (2 * np.pi)
+    assert expected_turns > 4.5
+    assert result.final["turns"] == pytest.approx(expected_turns, rel=0.1)
+
+
+def test_in_plane_refinement_converges_at_second_order():
+    """Large rotation (ΔT = 30 K, ~1.6 turns): halving the cell size along the strip cuts the error ~4×."""
+    errors = []
+    for size in (0.4, 0.2):
+        scene = replace(bilayer_scene("conv", 1.0, delta_T=30.0),
+                        model=Model(size=size, size_across=2.5, cells_through_thickness=1))
+        result = solve(scene)
+        assert result.completed
+        errors.append(np.mean(np.abs(radius_errors(scene, result))))
+    rate = np.log2(errors[0] / errors[1])
+    assert rate > 1.5, (errors, rate)
+
+
+def test_splay_through_thickness_cells_converge_at_second_order():
+    """DG0 holds a continuous splay as a staircase: the curvature error falls as 1/cells², and at each
+    resolution the film bends as laminate theory predicts for that staircase."""
+    errors = []
+    for cells in (2, 4):
+        scene = replace(splay_scene(delta_T=2.0), model=Model(size=0.5, size_across=2.5,
+                                                             cells_through_thickness=cells))
+        result = solve(scene)
+        assert result.completed
+        s = np.array(STATIONS) * scene.geometry.length
+        kappa = np.mean(windowed_curvature(result.shape, s, 1.0))
+        staircase = splay_curvature_of_cells(scene, cells)
+        assert kappa == pytest.approx(staircase, rel=0.01)
+        exact = float(splay_curvature(-3.6e-4 * 2.0, 0.03))
+        errors.append(abs(kappa - exact) / exact)
+    assert np.log2(errors[0] / errors[1]) > 1.7, errors
+
+
+def test_tapered_thickness_curvature_follows_local_thickness():
+    """A uniform-thickness and a tapered strip at equal local thickness bend alike (local theory)."""
+    tapered = replace(bilayer_scene("t", 1.0, delta_T=2.0), model=Model(size=0.5, size_across=2.5,
+                                                                       cells_through_thickness=1))
+    result = solve(tapered)
+    s = np.array([10.0])
+    k_tapered = windowed_curvature(result.shape, s, 1.0)[0]
+    uniform = replace(tapered, geometry=replace(tapered.geometry, thickness=Thickness(value=0.035)),
+                      temperature=Temperature(start=20.0, end=22.0))
+    k_uniform = windowed_curvature(solve(uniform).shape, s, 1.0)[0]
+    assert k_tapered == pytest.approx(k_uniform, rel=0.01)
