@@ -28,8 +28,8 @@ validate: setup
 benchmark: setup
 	$(VENV)/bin/python benchmarks/fidelity.py
 
-lint:
-	ruff check lcfilm tests demos benchmarks
+lint: setup
+	$(VENV)/bin/python -m pip install --quiet ruff && $(VENV)/bin/ruff check lcfilm tests demos benchmarks
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -6,11 +6,11 @@ Supported: dolfinx 0.5.2 (Debian 12, PETSc 3.18) and dolfinx 0.9.0
 
 from __future__ import annotations
 
-import numpy as np
 import dolfinx
 import dolfinx.fem
 import dolfinx.fem.petsc
 import dolfinx.geometry
+import numpy as np
 import ufl
 from petsc4py import PETSc
 

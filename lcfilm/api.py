@@ -6,7 +6,6 @@ import logging
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional
 
 import numpy as np
 from mpi4py import MPI
@@ -34,8 +33,8 @@ class Result:
     wall_time_s: float
     steps: list[dict]
     discretisation: dict
-    problem: Optional[FilmProblem] = None
-    shape: Optional[CenterlineShape] = None  # final centerline
+    problem: FilmProblem | None = None
+    shape: CenterlineShape | None = None  # final centerline
     shapes: list[CenterlineShape] = field(default_factory=list)  # one per converged step
 
     @property
@@ -43,7 +42,7 @@ class Result:
         return self.status == "completed"
 
     @property
-    def final(self) -> Optional[dict]:
+    def final(self) -> dict | None:
         return self.steps[-1] if self.steps else None
 
     def summary(self) -> dict:
@@ -58,7 +57,7 @@ def mesh_spec(scene: Scene, disc: fidelity.Discretisation) -> MeshSpec:
                     cells_per_ply=disc.cells_per_ply, cell=disc.cell, size_across=disc.size_across)
 
 
-def _record(step: int, outcome: Optional[StepOutcome], temperature: float, shape: CenterlineShape,
+def _record(step: int, outcome: StepOutcome | None, temperature: float, shape: CenterlineShape,
             energy: float) -> dict:
     return {"step": step, "temperature": temperature,
             "newton_iterations": outcome.newton_iterations if outcome else 0,
@@ -66,8 +65,8 @@ def _record(step: int, outcome: Optional[StepOutcome], temperature: float, shape
             "energy": energy, "step_wall_time_s": outcome.wall_time_s if outcome else 0.0}
 
 
-def solve(scene: Scene, out: Optional[str | Path] = None, comm: MPI.Comm = MPI.COMM_WORLD,
-          petsc_options: Optional[dict] = None, keep_shapes: bool = False) -> Result:
+def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
+          petsc_options: dict | None = None, keep_shapes: bool = False) -> Result:
     """Solve a scene; write the results directory ``out`` as the run goes (when given)."""
     tick = time.perf_counter()
     disc = fidelity.resolve(scene)
@@ -82,7 +81,7 @@ def solve(scene: Scene, out: Optional[str | Path] = None, comm: MPI.Comm = MPI.C
                     discretisation=disc.describe(), problem=problem)
     logger.info("%s: %d DOFs on %d rank(s), %s", scene.name, result.dofs, comm.size, disc.describe())
 
-    def on_step(outcome: Optional[StepOutcome]) -> None:
+    def on_step(outcome: StepOutcome | None) -> None:
         index = len(result.steps)
         shape = centerline.shape(problem.u)
         result.shape = shape

@@ -13,8 +13,8 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable, Optional
 
 import numpy as np
 from mpi4py import MPI
@@ -60,7 +60,7 @@ class TemperatureStepper:
         self.solver = solver
         self.settings = settings
 
-    def run(self, end: float, on_step: Optional[Callable[[StepOutcome], None]] = None) -> ContinuationResult:
+    def run(self, end: float, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:
         problem, settings = self.problem, self.settings
         start = problem.temperature
         direction = 1.0 if end >= start else -1.0

@@ -1,22 +1,25 @@
 """Fidelity levels → explicit discretisation settings.
 
-A film bent to radius r needs cells that each turn through a small angle:
-degree-2 solids lock in membrane action when a cell subtends a large arc
-(measured: 0.43 rad per cell gave a 28 % curvature error at a thin tip,
-0.21 rad 4 %). So the in-plane size along a strip is set from the largest
-curvature the scene can reach, estimated from its eigenstrain mismatch and
-thinnest section (κ ≈ 1.5 |ε∥ − ε⊥| / h_min, Timoshenko's equal bilayer),
-as a target angle per cell; it is capped by a minimum number of cells
-across the film. Across a rectangle's width the bending is cylindrical, so a
-few cells suffice there. Explicit `[model]` settings override the level's.
-The trade each level buys is measured by `benchmarks/fidelity.py`.
+A film bent to radius r needs cells that each turn through a modest angle:
+solid elements lock in membrane action when a cell subtends a large arc.
+Measured on the seed's tapered bilayer (ΔT = 90 K, 4.7 turns): degree 2 at
+0.43 rad per cell (at the thin tip) was 28 % off in curvature and 4 % at
+0.21 rad, while degree 3 was within 2.7 % at 1.7 rad per cell and at the
+model's finite-strain limit (1.55 %) from 0.85 rad: degree 3 buys the same
+accuracy with 3× fewer DOFs and is the default. The in-plane size along a
+strip is set from the largest curvature the scene can reach, estimated
+from its eigenstrain mismatch and thinnest section (κ ≈ 1.5 |ε∥ − ε⊥| /
+h_min, Timoshenko's equal bilayer), as a target angle per cell, and capped
+by a minimum number of cells across the film. Across a rectangle's width
+the bending is cylindrical, so a few cells suffice there (set `size_across`
+for twisted strips that bend diagonally). Explicit `[model]` settings
+override the level's. `benchmarks/fidelity.py` measures what each costs.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
@@ -26,7 +29,7 @@ from .scene import Scene
 @dataclass(frozen=True)
 class Level:
     radians_per_cell: float  # target bending angle per cell at the estimated largest curvature
-    cells_across_min: int  # at least this many cells across the smallest in-plane dimension
+    cells_min: int  # at least this many cells along a rectangle, or across another outline
     cells_across_width: int  # rectangles: cells across the width
     cells_per_ply: int
     cells_continuous: int  # continuous (splay/twist) profiles: cells through the whole thickness
@@ -34,16 +37,16 @@ class Level:
 
 
 LEVELS = {
-    "fast": Level(0.8, 4, 2, 1, 4, 2),
-    "balanced": Level(0.4, 8, 4, 1, 6, 2),
-    "accurate": Level(0.2, 16, 6, 2, 8, 2),
+    "fast": Level(3.0, 12, 2, 1, 4, 3),
+    "balanced": Level(2.0, 16, 4, 1, 6, 3),
+    "accurate": Level(1.0, 24, 4, 1, 8, 3),
 }
 
 
 @dataclass(frozen=True)
 class Discretisation:
     size: float
-    size_across: Optional[float]
+    size_across: float | None
     cells_per_ply: tuple[int, ...]
     degree: int
     quadrature_degree: int
@@ -75,9 +78,7 @@ def resolve(scene: Scene) -> Discretisation:
     level = LEVELS[model.fidelity]
     geometry = scene.geometry
     kappa = curvature_estimate(scene)
-    size = geometry.in_plane_extent() / level.cells_across_min
-    if geometry.shape == "rectangle":
-        size = geometry.length / max(4, level.cells_across_min)
+    size = (geometry.length if geometry.shape == "rectangle" else geometry.in_plane_extent()) / level.cells_min
     if kappa > 0:
         size = min(size, level.radians_per_cell / kappa)
     size = model.size if model.size is not None else size

@@ -13,10 +13,10 @@ from __future__ import annotations
 
 import logging
 
-import numpy as np
 import dolfinx
 import dolfinx.fem
 import dolfinx.mesh
+import numpy as np
 import ufl
 from mpi4py import MPI
 from petsc4py import PETSc
@@ -24,8 +24,12 @@ from petsc4py import PETSc
 from . import _compat
 from .director import cell_directors
 from .fidelity import Discretisation
-from .kinematics import (green_lagrange, green_lagrange_second_variation, green_lagrange_variation,
-                         linearised_green_lagrange)
+from .kinematics import (
+    green_lagrange,
+    green_lagrange_second_variation,
+    green_lagrange_variation,
+    linearised_green_lagrange,
+)
 from .material import eigenstrain, material_coefficients, stress
 from .mesh import FilmMesh, ply_index_per_cell
 from .scene import Scene

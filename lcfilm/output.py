@@ -13,10 +13,10 @@ import os
 import tempfile
 from pathlib import Path
 
-import numpy as np
 import dolfinx
 import dolfinx.fem
 import dolfinx.io
+import numpy as np
 from mpi4py import MPI
 from petsc4py import PETSc
 

@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
-from typing import Any, Callable, Optional
+from typing import Any
 
 try:
     import tomllib
@@ -100,7 +101,8 @@ def read_csv_columns(filename: Path, columns: tuple[str, ...], path: str) -> dic
                 try:
                     out[c].append(float(row[c]))
                 except (TypeError, ValueError):
-                    raise SceneError(path, f"CSV {filename.name} line {line}: {c}={row.get(c)!r} is not a number")
+                    raise SceneError(path, f"CSV {filename.name} line {line}: {c}={row.get(c)!r} is not a number"
+                                     ) from None
     return {c: tuple(v) for c, v in out.items()}
 
 
@@ -246,7 +248,7 @@ class InPlane:
     pattern: str = "uniform"  # uniform | azimuthal | radial | callable
     angle: float = 0.0  # degrees; uniform pattern, and an offset for the others
     center: tuple[float, float] = (0.0, 0.0)
-    function: Optional[Callable] = None  # γ(x, y) in radians, numpy arrays in and out
+    function: Callable | None = None  # γ(x, y) in radians, numpy arrays in and out
 
     def __post_init__(self):
         _require(self.pattern in ("uniform", "azimuthal", "radial", "callable"), "director.in_plane.pattern",
@@ -294,16 +296,16 @@ class Material:
     E_perpendicular: float = 1000.0
     nu_parallel: float = 0.3
     nu_perpendicular: float = 0.3
-    G_parallel: Optional[float] = None
+    G_parallel: float | None = None
     alpha_parallel: float = -9.0e-5
     alpha_perpendicular: float = 2.7e-4
     reference_temperature: float = 20.0
     density: float = 1.2e-9
     # Tabulated alternatives: ε∥(T), ε⊥(T) replace the α's; E∥(T), E⊥(T) the constant moduli.
-    strain_parallel: Optional[Table] = None
-    strain_perpendicular: Optional[Table] = None
-    modulus_parallel: Optional[Table] = None
-    modulus_perpendicular: Optional[Table] = None
+    strain_parallel: Table | None = None
+    strain_perpendicular: Table | None = None
+    modulus_parallel: Table | None = None
+    modulus_perpendicular: Table | None = None
     path: str = "material"
 
     def __post_init__(self):
@@ -366,7 +368,7 @@ class Ply:
     fraction: float
     tilt: float = 0.0
     angle: float = 0.0
-    material: Optional[Material] = None  # None: the scene's material
+    material: Material | None = None  # None: the scene's material
     index: int = 0
 
     def __post_init__(self):
@@ -410,12 +412,12 @@ class Model:
     """Discretisation. ``fidelity`` picks defaults; explicit fields override them."""
 
     fidelity: str = "balanced"
-    size: Optional[float] = None  # in-plane cell size, mm (along a rectangle's length)
-    size_across: Optional[float] = None  # rectangles: cell size across the width
-    cells_through_thickness: Optional[int] = None  # per ply (layers) or in total (continuous profiles)
-    degree: Optional[int] = None
+    size: float | None = None  # in-plane cell size, mm (along a rectangle's length)
+    size_across: float | None = None  # rectangles: cell size across the width
+    cells_through_thickness: int | None = None  # per ply (layers) or in total (continuous profiles)
+    degree: int | None = None
     cell: str = "hexahedron"
-    quadrature_degree: Optional[int] = None
+    quadrature_degree: int | None = None
 
     def __post_init__(self):
         _require(self.fidelity in FIDELITIES, "model.fidelity",
@@ -456,7 +458,8 @@ class Solver:
                  "expected min_step <= initial_step <= max_step")
         for name in ("max_iterations", "target_iterations"):
             value = getattr(self, name)
-            _require(isinstance(value, int) and value >= 1, f"solver.{name}", f"expected an integer >= 1, got {value!r}")
+            _require(isinstance(value, int) and value >= 1, f"solver.{name}",
+                     f"expected an integer >= 1, got {value!r}")
         _require(self.stress_predictor in ("mixed", "displacement"), "solver.stress_predictor",
                  f"expected 'mixed' or 'displacement', got {self.stress_predictor!r}")
 
@@ -464,7 +467,7 @@ class Solver:
 @dataclass(frozen=True)
 class Output:
     every: int = 1
-    centerline: Optional[tuple[tuple[float, float], tuple[float, float]]] = None
+    centerline: tuple[tuple[float, float], tuple[float, float]] | None = None
     centerline_points: int = 201
     vtk: bool = True
 
@@ -505,20 +508,20 @@ class Scene:
         ply = self.plies[index]
         return ply.material if ply.material is not None else self.material
 
-    def with_model(self, **changes) -> "Scene":
+    def with_model(self, **changes) -> Scene:
         return replace(self, model=replace(self.model, **changes))
 
     @classmethod
-    def from_toml(cls, filename: str | Path) -> "Scene":
+    def from_toml(cls, filename: str | Path) -> Scene:
         filename = Path(filename)
         try:
             text = filename.read_text()
         except OSError as error:
-            raise SceneError("", f"cannot read scene file {str(filename)!r}: {error.strerror}")
+            raise SceneError("", f"cannot read scene file {str(filename)!r}: {error.strerror}") from None
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as error:
-            raise SceneError("", f"{filename.name}: TOML syntax error: {error}")
+            raise SceneError("", f"{filename.name}: TOML syntax error: {error}") from None
         return scene_from_dict(data, base=filename.parent)
 
 
@@ -616,7 +619,7 @@ _MATERIAL_TABLES = {"strain_parallel": "strain_parallel", "strain_perpendicular"
                     "modulus_parallel": "E_parallel", "modulus_perpendicular": "E_perpendicular"}
 
 
-def _material(data: dict, path: str, base: Path, parent: Optional[Material] = None) -> Material:
+def _material(data: dict, path: str, base: Path, parent: Material | None = None) -> Material:
     _check_keys(data, set(_MATERIAL_SCALARS) | set(_MATERIAL_TABLES), path)
     kwargs: dict[str, Any] = _scalars(data, _MATERIAL_SCALARS, path)
     for key, column in _MATERIAL_TABLES.items():

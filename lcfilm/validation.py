@@ -9,8 +9,8 @@ derivative of the centerline's bending rotation, averaged over a window of
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Callable
 
 import numpy as np
 
@@ -59,7 +59,7 @@ def bilayer_scene(name: str, modulus_ratio: float, bottom_fraction: float = 0.5,
     return _strip(name, thickness, plies, material, 20.0 + delta_T)
 
 
-def _bilayer_expectation(scene: Scene) -> Callable[[np.ndarray], np.ndarray]:
+def bilayer_expectation(scene: Scene) -> Callable[[np.ndarray], np.ndarray]:
     bottom, top = scene.plies
     m = bottom.fraction / top.fraction
     n = scene.ply_material(0).E_parallel / scene.ply_material(1).E_parallel
@@ -85,7 +85,7 @@ def splay_scene(name: str = "splay", thickness: float = 0.03, delta_T: float = 3
                  temperature=Temperature(start=20.0, end=20.0 + delta_T), solver=Solver())
 
 
-def _splay_expectation(scene: Scene) -> Callable[[np.ndarray], np.ndarray]:
+def splay_expectation(scene: Scene) -> Callable[[np.ndarray], np.ndarray]:
     eps_par, eps_perp = scene.material.strains(scene.temperature.end)
     h = scene.geometry.thickness.value
 
@@ -109,23 +109,25 @@ def splay_curvature_of_cells(scene: Scene, cells: int) -> float:
     return float(-12.0 * moment / scene.geometry.thickness.value)
 
 
+def bilayer_case(name: str, modulus_ratio: float, bottom_fraction: float = 0.5, delta_T: float = 90.0,
+                 thickness: Thickness | None = None, description: str = "") -> Case:
+    scene = bilayer_scene(name, modulus_ratio, bottom_fraction, delta_T, thickness)
+    return Case(name, scene, bilayer_expectation(scene), description)
+
+
 def cases() -> list[Case]:
-    out = []
-    for name, ratio, description in (("bilayer-M1", 1.0, "Timoshenko, E1 = E2"),
-                                     ("bilayer-M3", 2.0, "Timoshenko, E1 = 2 E2"),
-                                     ("bilayer-M4", 10.0, "Timoshenko, E1 = 10 E2")):
-        scene = bilayer_scene(name, ratio)
-        out.append(Case(name, scene, _bilayer_expectation(scene), description + ", taper 50→20 µm, ΔT 90 K"))
-    scene = bilayer_scene("bilayer-M2", 1.0)
-    out.insert(1, Case("bilayer-M2", scene, _bilayer_expectation(scene),
-                       "Timoshenko, E1 = E2, in-plane cells halved"))
-    scene = bilayer_scene("bilayer-unequal", 2.0, bottom_fraction=0.3, delta_T=40.0,
-                          thickness=Thickness(kind="uniform", value=0.04))
-    out.append(Case("bilayer-unequal", scene, _bilayer_expectation(scene),
-                    "Timoshenko general form, plies 30/70 %, E1 = 2 E2, 40 µm, ΔT 40 K"))
-    scene = splay_scene()
-    out.append(Case("splay", scene, _splay_expectation(scene), "laminate theory, splay 90°→0°, 30 µm, ΔT 30 K"))
-    return out
+    taper = "taper 50→20 µm, ΔT 90 K"
+    return [
+        bilayer_case("bilayer-M1", 1.0, description=f"Timoshenko, E1 = E2, {taper}"),
+        bilayer_case("bilayer-M2", 1.0, description="Timoshenko, E1 = E2, in-plane cells halved"),
+        bilayer_case("bilayer-M3", 2.0, description=f"Timoshenko, E1 = 2 E2, {taper}"),
+        bilayer_case("bilayer-M4", 10.0, description=f"Timoshenko, E1 = 10 E2, {taper}"),
+        bilayer_case("bilayer-unequal", 2.0, bottom_fraction=0.3, delta_T=40.0,
+                     thickness=Thickness(kind="uniform", value=0.04),
+                     description="Timoshenko general form, plies 30/70 %, E1 = 2 E2, 40 µm, ΔT 40 K"),
+        Case("splay", splay_scene(), splay_expectation(splay_scene()),
+             "laminate theory, splay 90°→0°, 30 µm, ΔT 30 K"),
+    ]
 
 
 def prepare(case: Case, fidelity: str) -> Scene:

@@ -48,8 +48,8 @@ def test_layers_take_their_ply_tilt():
 
 def test_dg0_director_field_on_a_film():
     """n⊗n per cell equals the profile at the cell's midpoint thickness fraction."""
-    from lcfilm.fidelity import resolve
     from lcfilm.api import mesh_spec
+    from lcfilm.fidelity import resolve
     from lcfilm.forms import FilmProblem
     from lcfilm.mesh import build_mesh
     from lcfilm.scene import Geometry, Model, Scene, Thickness

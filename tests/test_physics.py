@@ -12,14 +12,20 @@ import pytest
 from lcfilm.analytical import splay_curvature, tapered_spiral_rotation
 from lcfilm.api import solve
 from lcfilm.scene import Model, Temperature, Thickness
-from lcfilm.validation import (STATIONS, _bilayer_expectation, bilayer_scene, splay_curvature_of_cells,
-                               splay_scene, windowed_curvature)
+from lcfilm.validation import (
+    STATIONS,
+    bilayer_expectation,
+    bilayer_scene,
+    splay_curvature_of_cells,
+    splay_scene,
+    windowed_curvature,
+)
 
 
 def radius_errors(scene, result):
     s = np.array(STATIONS) * scene.geometry.length
     computed = 1.0 / windowed_curvature(result.shape, s, 0.05 * scene.geometry.length)
-    expected = _bilayer_expectation(scene)(s)
+    expected = bilayer_expectation(scene)(s)
     return (computed - expected) / expected
 
 

@@ -1,7 +1,6 @@
 """Scene validation: bad input is rejected before meshing, naming the key and what was expected."""
 
 import pytest
-
 from conftest import run_cli
 
 from lcfilm.scene import Material, Ply, Scene, SceneError, Table, Thickness

@@ -1,0 +1,109 @@
+"""Accuracy against cost for every validation case at every fidelity (and a degree study).
+
+    .venv/bin/python benchmarks/fidelity.py                   # all cases × fast, balanced, accurate
+    .venv/bin/python benchmarks/fidelity.py --cases bilayer-M1 --fidelities fast accurate
+    .venv/bin/python benchmarks/fidelity.py --degree-study     # degree 1/2/3 on the M1 roll
+    mpirun -n 2 .venv/bin/python benchmarks/fidelity.py ...    # the same on two ranks
+
+Each run is a separate process, so peak memory (summed over ranks) is its own.
+Prints a table: DOFs, steps, Newton iterations, wall time, peak memory, turns
+and the largest local-radius error against the analytical value.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import shutil
+import subprocess
+import sys
+from dataclasses import replace
+
+
+def run_one(case_name: str, fidelity: str, overrides: dict) -> dict:
+    import time
+
+    from mpi4py import MPI
+
+    import lcfilm
+    from lcfilm.scene import Model
+    from lcfilm.validation import cases, compare, prepare
+
+    lcfilm.configure_logging(quiet=True)
+    case = next(c for c in cases() if c.name == case_name)
+    scene = prepare(case, fidelity)
+    if overrides:
+        scene = replace(scene, model=replace(scene.model, **overrides) if scene.model else Model(**overrides))
+    tick = time.perf_counter()
+    result = lcfilm.solve(scene)
+    wall = time.perf_counter() - tick
+    rows = compare(case, result.shape, scene.geometry.length) if result.completed else []
+    errors = [abs(c - e) / e for _, e, c in rows]
+    memory = MPI.COMM_WORLD.allreduce(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, op=MPI.SUM) / 1024
+    its = [s["newton_iterations"] for s in result.steps[1:]]
+    return {"case": case_name, "fidelity": fidelity, "overrides": overrides, "status": result.status,
+            "dofs": result.dofs, "steps": len(its), "newton": sum(its), "wall_s": wall, "memory_mb": memory,
+            "turns": result.final["turns"], "max_error": max(errors) if errors else float("nan"),
+            "ranks": MPI.COMM_WORLD.size}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--cases", nargs="*", default=None)
+    parser.add_argument("--fidelities", nargs="*", default=["fast", "balanced", "accurate"])
+    parser.add_argument("--degree-study", action="store_true")
+    parser.add_argument("--one", nargs=3, metavar=("CASE", "FIDELITY", "OVERRIDES_JSON"), help=argparse.SUPPRESS)
+    parser.add_argument("--json", help="also write the rows to this file")
+    args = parser.parse_args()
+    if args.one:
+        row = run_one(args.one[0], args.one[1], json.loads(args.one[2]))
+        from mpi4py import MPI
+
+        if MPI.COMM_WORLD.rank == 0:
+            print("ROW " + json.dumps(row), flush=True)
+        return
+
+    from lcfilm.validation import cases
+
+    names = args.cases or [c.name for c in cases()]
+    runs = []
+    if args.degree_study:
+        # Similar DOF counts: degree 1 and 2 need the finer cells along the strip.
+        for degree, size in ((1, 0.05), (2, 0.1), (2, 0.2), (3, 0.4), (3, 0.8)):
+            runs.append(("bilayer-M1", "accurate", {"degree": degree, "size": size, "size_across": 1.25,
+                                                    "cells_through_thickness": 2 if degree == 1 else 1}))
+    else:
+        runs = [(name, fidelity, {}) for name in names for fidelity in args.fidelities]
+
+    launcher = []
+    ranks = int(os.environ.get("LCFILM_BENCH_RANKS", "1"))
+    if ranks > 1:
+        launcher = [shutil.which("mpirun") or "mpirun", "--allow-run-as-root", "-n", str(ranks)]
+    header = (f"{'case':<16} {'fidelity':<9} {'model':<22} {'DOFs':>7} {'steps':>5} {'Newton':>6} {'it/step':>7} "
+              f"{'wall s':>7} {'MB':>6} {'turns':>7} {'max err %':>9}")
+    print(header)
+    print("-" * len(header))
+    rows = []
+    for name, fidelity, overrides in runs:
+        command = launcher + [sys.executable, __file__, "--one", name, fidelity, json.dumps(overrides)]
+        out = subprocess.run(command, capture_output=True, text=True)
+        line = next((x for x in out.stdout.splitlines() if x.startswith("ROW ")), None)
+        if line is None:
+            print(f"{name:<16} {fidelity:<9} failed: {out.stderr.strip().splitlines()[-1:]}")
+            continue
+        row = json.loads(line[4:])
+        rows.append(row)
+        model = ",".join(f"{k[:6]}={v}" for k, v in overrides.items() if k != "size_across") or "level"
+        per_step = row["newton"] / max(row["steps"], 1)
+        print(f"{name:<16} {fidelity:<9} {model:<22} {row['dofs']:>7d} {row['steps']:>5d} {row['newton']:>6d} "
+              f"{per_step:>7.1f} {row['wall_s']:>7.1f} {row['memory_mb']:>6.0f} {row['turns']:>7.3f} "
+              f"{100 * row['max_error']:>9.2f}", flush=True)
+    if args.json:
+        with open(args.json, "w") as handle:
+            json.dump(rows, handle, indent=2)
+
+
+if __name__ == "__main__":
+    main()
