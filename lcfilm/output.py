@@ -78,6 +78,11 @@ class ResultsWriter:
         # Degree-2 fields (curved cells) for ParaView; dolfinx writes VTU 2.2, which meshio cannot read,
         # so vertex values are also written as plain VTU frames (meshio) indexed by frames.pvd.
         self._vtk = _compat.vtk_file(self.comm, str(self.directory / "film_p2.pvd"))
+        # dolfinx's VTK writer stops at degree-2 hexahedra: higher degrees are interpolated to 2.
+        self.curved_u = problem.u
+        if problem.disc.degree > 2:
+            self.curved_u = dolfinx.fem.Function(_compat.vector_space(problem.mesh, "Lagrange", 2),
+                                                 name="displacement")
         self._frames = VertexFrames(problem, self.directory)
 
     def write_summary(self, summary: dict) -> None:
@@ -95,7 +100,9 @@ class ResultsWriter:
         if self._vtk is None:
             return
         self.temperature_field.x.array[:] = temperature
-        self._vtk.write_function([self.problem.u, *self.cell_fields], temperature)
+        if self.curved_u is not self.problem.u:
+            self.curved_u.interpolate(self.problem.u)
+        self._vtk.write_function([self.curved_u, *self.cell_fields], temperature)
         self._frames.write(temperature, {f.name: f for f in self.cell_fields})
 
     def close(self) -> None:

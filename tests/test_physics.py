@@ -33,7 +33,7 @@ def radius_errors(scene, result):
 def test_bilayer_small_rotation_matches_timoshenko(ratio, bottom):
     """ΔT = 2 K: the linear regime, where Timoshenko's formula is exact up to discretisation (< 1 %)."""
     scene = bilayer_scene("small", ratio, bottom_fraction=bottom, delta_T=2.0)
-    scene = replace(scene, model=Model(size=0.5, size_across=2.5, cells_through_thickness=1))
+    scene = replace(scene, model=Model(size=0.5, size_across=2.5, cells_through_thickness=1, degree=2))
     result = solve(scene)
     assert result.completed
     errors = radius_errors(scene, result)
@@ -51,11 +51,15 @@ def test_bilayer_rolls_several_turns_fast():
 
 
 def test_in_plane_refinement_converges_at_second_order():
-    """Large rotation (ΔT = 30 K, ~1.6 turns): halving the cell size along the strip cuts the error ~4×."""
+    """Degree 2, ΔT = 10 K (half a turn): halving the cell size along the strip cuts the error ~4×.
+
+    At 10 K the finite-strain difference from Timoshenko's small-strain formula is 0.15 %, far below the
+    discretisation errors compared here.
+    """
     errors = []
-    for size in (0.4, 0.2):
-        scene = replace(bilayer_scene("conv", 1.0, delta_T=30.0),
-                        model=Model(size=size, size_across=2.5, cells_through_thickness=1))
+    for size in (1.6, 0.8):
+        scene = replace(bilayer_scene("conv", 1.0, delta_T=10.0),
+                        model=Model(size=size, size_across=2.5, cells_through_thickness=1, degree=2))
         result = solve(scene)
         assert result.completed
         errors.append(np.mean(np.abs(radius_errors(scene, result))))
@@ -68,7 +72,7 @@ def test_splay_through_thickness_cells_converge_at_second_order():
     resolution the film bends as laminate theory predicts for that staircase."""
     errors = []
     for cells in (2, 4):
-        scene = replace(splay_scene(delta_T=2.0), model=Model(size=0.5, size_across=2.5,
+        scene = replace(splay_scene(delta_T=2.0), model=Model(size=1.0, size_across=2.5, degree=3,
                                                              cells_through_thickness=cells))
         result = solve(scene)
         assert result.completed
@@ -83,7 +87,7 @@ def test_splay_through_thickness_cells_converge_at_second_order():
 
 def test_tapered_thickness_curvature_follows_local_thickness():
     """A uniform-thickness and a tapered strip at equal local thickness bend alike (local theory)."""
-    tapered = replace(bilayer_scene("t", 1.0, delta_T=2.0), model=Model(size=0.5, size_across=2.5,
+    tapered = replace(bilayer_scene("t", 1.0, delta_T=2.0), model=Model(size=0.5, size_across=2.5, degree=2,
                                                                        cells_through_thickness=1))
     result = solve(tapered)
     s = np.array([10.0])
