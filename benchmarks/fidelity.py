@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/fidelity.py                   # all cases × fast, balanced, accurate
     .venv/bin/python benchmarks/fidelity.py --cases bilayer-M1 --fidelities fast accurate
     .venv/bin/python benchmarks/fidelity.py --degree-study     # degree 1/2/3 on the M1 roll
+    .venv/bin/python benchmarks/fidelity.py --newton-study     # mixed vs plain Newton on the M1 roll
     mpirun -n 2 .venv/bin/python benchmarks/fidelity.py ...    # the same on two ranks
 
 Each run is a separate process, so peak memory (summed over ranks) is its own.
@@ -28,14 +29,13 @@ def run_one(case_name: str, fidelity: str, overrides: dict) -> dict:
     from mpi4py import MPI
 
     import lcfilm
-    from lcfilm.scene import Model
     from lcfilm.validation import cases, compare, prepare
 
     lcfilm.configure_logging(quiet=True)
     case = next(c for c in cases() if c.name == case_name)
     scene = prepare(case, fidelity)
-    if overrides:
-        scene = replace(scene, model=replace(scene.model, **overrides) if scene.model else Model(**overrides))
+    scene = replace(scene, model=replace(scene.model, **overrides.get("model", {})),
+                    solver=replace(scene.solver, **overrides.get("solver", {})))
     tick = time.perf_counter()
     result = lcfilm.solve(scene)
     wall = time.perf_counter() - tick
@@ -54,6 +54,7 @@ def main() -> None:
     parser.add_argument("--cases", nargs="*", default=None)
     parser.add_argument("--fidelities", nargs="*", default=["fast", "balanced", "accurate"])
     parser.add_argument("--degree-study", action="store_true")
+    parser.add_argument("--newton-study", action="store_true")
     parser.add_argument("--one", nargs=3, metavar=("CASE", "FIDELITY", "OVERRIDES_JSON"), help=argparse.SUPPRESS)
     parser.add_argument("--json", help="also write the rows to this file")
     args = parser.parse_args()
@@ -72,8 +73,11 @@ def main() -> None:
     if args.degree_study:
         # Similar DOF counts: degree 1 and 2 need the finer cells along the strip.
         for degree, size in ((1, 0.05), (2, 0.1), (2, 0.2), (3, 0.4), (3, 0.8)):
-            runs.append(("bilayer-M1", "accurate", {"degree": degree, "size": size, "size_across": 1.25,
-                                                    "cells_through_thickness": 2 if degree == 1 else 1}))
+            runs.append(("bilayer-M1", "accurate", {"model": {"degree": degree, "size": size, "size_across": 1.25,
+                                                              "cells_through_thickness": 2 if degree == 1 else 1}}))
+    elif args.newton_study:
+        for predictor in ("mixed", "displacement"):
+            runs.append(("bilayer-M1", "fast", {"solver": {"stress_predictor": predictor, "min_step": 0.01}}))
     else:
         runs = [(name, fidelity, {}) for name in names for fidelity in args.fidelities]
 
@@ -91,11 +95,16 @@ def main() -> None:
         out = subprocess.run(command, capture_output=True, text=True)
         line = next((x for x in out.stdout.splitlines() if x.startswith("ROW ")), None)
         if line is None:
-            print(f"{name:<16} {fidelity:<9} failed: {out.stderr.strip().splitlines()[-1:]}")
+            print(f"{name:<16} {fidelity:<9} crashed: {out.stderr.strip().splitlines()[-1:]}")
             continue
         row = json.loads(line[4:])
+        settings = {**overrides.get("model", {}), **overrides.get("solver", {})}
+        model = ",".join(f"{k[:6]}={v}" for k, v in settings.items() if k not in ("size_across", "min_step")) or "level"
+        if row["status"] != "completed":
+            print(f"{name:<16} {fidelity:<9} {model:<22} {row['dofs']:>7d} {row['steps']:>5d} {row['newton']:>6d} "
+                  f"{'':>7} {row['wall_s']:>7.1f}  FAILED (reached turns {row['turns']:.3f})", flush=True)
+            continue
         rows.append(row)
-        model = ",".join(f"{k[:6]}={v}" for k, v in overrides.items() if k != "size_across") or "level"
         per_step = row["newton"] / max(row["steps"], 1)
         print(f"{name:<16} {fidelity:<9} {model:<22} {row['dofs']:>7d} {row['steps']:>5d} {row['newton']:>6d} "
               f"{per_step:>7.1f} {row['wall_s']:>7.1f} {row['memory_mb']:>6.0f} {row['turns']:>7.3f} "

@@ -72,16 +72,6 @@ def set_bc(b, bcs, x0, scale: float) -> None:
         dolfinx.fem.petsc.set_bc(b, bcs, x0, scale)
 
 
-def model_to_mesh(model, comm, rank: int, gdim: int = 3):
-    """gmsh model → (mesh, cell tags, facet tags)."""
-    from dolfinx.io import gmshio
-
-    data = gmshio.model_to_mesh(model, comm, rank, gdim=gdim)
-    if hasattr(data, "mesh"):  # dolfinx >= 0.10 returns a MeshData
-        return data.mesh, data.cell_tags, data.facet_tags
-    return data[0], data[1], data[2]
-
-
 def create_mesh(comm, cells, x, cell: str):
     """Distributed mesh of degree-1 ``cell``s (dolfinx vertex ordering) from rank-0 arrays."""
     import dolfinx.mesh
@@ -93,22 +83,6 @@ def create_mesh(comm, cells, x, cell: str):
     else:
         domain = ufl.Mesh(ufl.VectorElement("Lagrange", ufl.Cell(cell), 1))
     return dolfinx.mesh.create_mesh(comm, cells, x, domain)
-
-
-def read_msh(filename: str, comm, rank: int = 0, gdim: int = 3):
-    """Read a .msh file on ``rank`` and distribute it (dolfinx 0.5.2's read_from_msh is broken)."""
-    import gmsh
-
-    if comm.rank == rank:
-        gmsh.initialize()
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.model.add("lcfilm-read")
-        gmsh.merge(filename)
-    try:
-        return model_to_mesh(gmsh.model, comm, rank, gdim=gdim)
-    finally:
-        if comm.rank == rank:
-            gmsh.finalize()
 
 
 def geometry_dofmap(mesh) -> np.ndarray:
@@ -137,28 +111,3 @@ def colliding_cells(mesh, tree, points: np.ndarray):
 
 def vtk_file(comm, filename: str):
     return dolfinx.io.VTKFile(comm, filename, "w")
-
-
-def local_cell_count(mesh) -> int:
-    return mesh.topology.index_map(mesh.topology.dim).size_local
-
-
-def cell_type_name(mesh) -> str:
-    return mesh.topology.cell_type.name
-
-
-def ufl_cell(mesh):
-    return mesh.ufl_cell() if hasattr(mesh, "ufl_cell") else mesh.basix_cell()
-
-
-def cell_diameter_measure(mesh, metadata: dict):
-    return ufl.Measure("dx", domain=mesh, metadata=metadata)
-
-
-def plotting_mesh(V):
-    """(topology, cell types, geometry) arrays for pyvista.UnstructuredGrid."""
-    import dolfinx.plot
-
-    if hasattr(dolfinx.plot, "vtk_mesh"):
-        return dolfinx.plot.vtk_mesh(V)
-    return dolfinx.plot.create_vtk_mesh(V)

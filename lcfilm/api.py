@@ -7,7 +7,6 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 from mpi4py import MPI
 
 from . import fidelity
@@ -115,7 +114,3 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
             writer.close()
         solver.destroy()
     return result
-
-
-def final_array(result: Result, key: str) -> np.ndarray:
-    return np.array([step[key] for step in result.steps])

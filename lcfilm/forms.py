@@ -99,7 +99,6 @@ class FilmProblem:
             ufl.inner(stress(green_lagrange_variation(u, du), self.N, *C), green_lagrange_variation(u, v))
             + ufl.inner(S_mixed, green_lagrange_second_variation(du, v))
         ) * self.dx
-        # d residual / dT, exact in the current configuration (for predictors and arc length).
         self.bcs = self._supports()
 
     # ------------------------------------------------------------------ temperature

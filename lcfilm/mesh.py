@@ -72,7 +72,7 @@ def cache_dir() -> Path:
     return path
 
 
-def _add_outline(gmsh, geometry: Geometry, size: float) -> int:
+def _add_outline(gmsh, geometry: Geometry) -> int:
     """Add the planar outline at z = 0 to gmsh's OCC kernel; return its surface tag."""
     occ = gmsh.model.occ
     shape = geometry.shape
@@ -133,7 +133,7 @@ def _planar_mesh(spec: MeshSpec) -> tuple[np.ndarray, np.ndarray]:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.add(f"lcfilm-{spec.key()}")
         quads = spec.cell == "hexahedron"
-        surface = _add_outline(gmsh, spec.geometry, spec.size)
+        surface = _add_outline(gmsh, spec.geometry)
         _mesh_planar(gmsh, spec.geometry, surface, spec.size, spec.size_across or spec.size, quads)
         gmsh.model.mesh.generate(2)
         tags, coords, _ = gmsh.model.mesh.getNodes()

@@ -54,7 +54,7 @@ class NewtonSolver:
         self.x = dolfinx.fem.petsc.create_vector(self.residual)
         self.x_last = dolfinx.fem.petsc.create_vector(self.residual)
         self._first_jacobian = True
-        self._stress_temperature_after_first = problem.temperature
+        self._stress_temperature_pending = False
 
         prefix = f"lcfilm_{id(self)}_"
         options = PETSc.Options()
@@ -111,14 +111,15 @@ class NewtonSolver:
         problem = self.problem
         base = _compat.petsc_vec(problem.u_base)
         if not self.mixed:
-            x.copy(base)
+            x.copy(base)  # consistent Jacobian: the stress of the current iterate
         elif self._first_jacobian:
-            # Stress of the last converged state (the step's start), held by u_base and ε*_s.
+            # First iteration: the converged stress of the step's start (u_base and ε*_s set by solve).
             self._first_jacobian = False
         else:
-            if self._stress_temperature_after_first is not None:
+            # Later iterations: the stress the previous iterate's linearised strain predicts.
+            if self._stress_temperature_pending:
                 problem.set_stress_temperature(problem.temperature)
-                self._stress_temperature_after_first = None
+                self._stress_temperature_pending = False
             self.x_last.copy(base)
         problem.u_base.x.scatter_forward()
         x.copy(self.x_last)
@@ -140,7 +141,7 @@ class NewtonSolver:
         problem.u_base.x.scatter_forward()
         if self.mixed:
             problem.set_stress_temperature(start_temperature)
-            self._stress_temperature_after_first = problem.temperature
+            self._stress_temperature_pending = True
         self._first_jacobian = True
         self.snes.solve(None, self.x)
         reason = self.snes.getConvergedReason()

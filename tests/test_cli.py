@@ -124,3 +124,10 @@ def test_check_and_help():
         assert run_cli(command, "--help").returncode == 0
     result = run_cli("check", str(ROOT / "demos" / "bilayer_m1.toml"))
     assert result.returncode == 0, result.stderr
+
+
+def test_validate_prints_a_table_and_passes():
+    result = run_cli("validate", "--fidelity", "fast", "--case", "bilayer-unequal")
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "bilayer-unequal" in result.stdout and "max |error|" in result.stdout and "ok" in result.stdout
+    assert run_cli("validate", "--case", "nonsense").returncode == 1

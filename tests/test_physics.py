@@ -96,3 +96,38 @@ def test_tapered_thickness_curvature_follows_local_thickness():
                       temperature=Temperature(start=20.0, end=22.0))
     k_uniform = windowed_curvature(solve(uniform).shape, s, 1.0)[0]
     assert k_tapered == pytest.approx(k_uniform, rel=0.01)
+
+
+def test_mixed_newton_converges_to_the_equilibrium_of_plain_newton():
+    """The mixed-integration-point Jacobian changes Newton's path, not its residual: from the mixed solution,
+    plain Newton (consistent Jacobian) is already converged and stays put."""
+    from lcfilm.api import mesh_spec
+    from lcfilm.fidelity import resolve
+    from lcfilm.forms import FilmProblem
+    from lcfilm.mesh import build_mesh
+    from lcfilm.solver import NewtonSolver
+
+    scene = replace(bilayer_scene("newton", 1.0, delta_T=20.0),
+                    model=Model(size=1.0, size_across=2.5, cells_through_thickness=1, degree=2))
+    disc = resolve(scene)
+    problem = FilmProblem(scene, build_mesh(mesh_spec(scene, disc)), disc)
+    mixed = NewtonSolver(problem, scene.solver)
+    problem.set_temperature(40.0)
+    report = mixed.solve(20.0)
+    assert report.converged and report.iterations > 3
+    u = problem.u.x.array.copy()
+    plain = NewtonSolver(problem, replace(scene.solver, stress_predictor="displacement", atol=1e-7))
+    again = plain.solve(40.0)
+    assert again.converged and again.iterations <= 1
+    assert np.max(np.abs(problem.u.x.array - u)) < 1e-9 * np.max(np.abs(u))
+    mixed.destroy()
+    plain.destroy()
+
+
+def test_tetrahedral_cells_bend_like_hexahedral_ones():
+    """The tetrahedral option (degree 2) reproduces Timoshenko in the linear regime, less tightly."""
+    scene = replace(bilayer_scene("tets", 1.0, delta_T=2.0),
+                    model=Model(size=0.5, size_across=1.0, cells_through_thickness=1, degree=2, cell="tetrahedron"))
+    result = solve(scene)
+    assert result.completed
+    assert np.max(np.abs(radius_errors(scene, result))) < 0.03

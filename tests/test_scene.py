@@ -130,3 +130,10 @@ def test_dataclasses_validate_in_python():
         Table((20.0, 10.0), (0.0, 1.0))
     with pytest.raises(SceneError, match="material.E_parallel"):
         Material(E_parallel=-1.0)
+
+
+def test_cli_reports_toml_syntax_errors_with_exit_2(write_scene):
+    result = run_cli("run", str(write_scene(GOOD.replace("width = 2.0", "width = = 2.0"))))
+    assert result.returncode == 2
+    assert "TOML syntax error" in result.stderr and "line 6" in result.stderr
+    assert "Traceback" not in result.stderr
