@@ -38,8 +38,8 @@ class Level:
 
 LEVELS = {
     "fast": Level(3.0, 12, 2, 1, 4, 3),
-    "balanced": Level(2.0, 16, 4, 1, 6, 3),
-    "accurate": Level(1.0, 24, 4, 1, 8, 3),
+    "balanced": Level(1.5, 16, 2, 1, 6, 3),
+    "accurate": Level(0.75, 24, 3, 1, 8, 3),
 }
 
 
