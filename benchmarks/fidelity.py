@@ -8,7 +8,8 @@
 
 Each run is a separate process, so peak memory (summed over ranks) is its own.
 Prints a table: DOFs, steps, Newton iterations, wall time, peak memory, turns
-and the largest local-radius error against the analytical value.
+and the largest local-radius error against the classical formula and against
+the reference (the finite-strain laminate for ply cases).
 """
 
 from __future__ import annotations
@@ -40,12 +41,14 @@ def run_one(case_name: str, fidelity: str, overrides: dict) -> dict:
     result = lcfilm.solve(scene)
     wall = time.perf_counter() - tick
     rows = compare(case, result.shape, scene.geometry.length) if result.completed else []
-    errors = [abs(c - e) / e for _, e, c in rows]
+    errors = [abs(c - e) / e for _, e, _, c in rows]  # against the classical formula
+    errors_reference = [abs(c - r) / r for _, _, r, c in rows]
     memory = MPI.COMM_WORLD.allreduce(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, op=MPI.SUM) / 1024
     its = [s["newton_iterations"] for s in result.steps[1:]]
     return {"case": case_name, "fidelity": fidelity, "overrides": overrides, "status": result.status,
             "dofs": result.dofs, "steps": len(its), "newton": sum(its), "wall_s": wall, "memory_mb": memory,
             "turns": result.final["turns"], "max_error": max(errors) if errors else float("nan"),
+            "max_error_reference": max(errors_reference) if errors else float("nan"),
             "ranks": MPI.COMM_WORLD.size}
 
 
@@ -86,7 +89,7 @@ def main() -> None:
     if ranks > 1:
         launcher = [shutil.which("mpirun") or "mpirun", "--allow-run-as-root", "-n", str(ranks)]
     header = (f"{'case':<16} {'fidelity':<9} {'model':<22} {'DOFs':>7} {'steps':>5} {'Newton':>6} {'it/step':>7} "
-              f"{'wall s':>7} {'MB':>6} {'turns':>7} {'max err %':>9}")
+              f"{'wall s':>7} {'MB':>6} {'turns':>7} {'err class %':>11} {'err ref %':>9}")
     print(header)
     print("-" * len(header))
     rows = []
@@ -108,7 +111,7 @@ def main() -> None:
         per_step = row["newton"] / max(row["steps"], 1)
         print(f"{name:<16} {fidelity:<9} {model:<22} {row['dofs']:>7d} {row['steps']:>5d} {row['newton']:>6d} "
               f"{per_step:>7.1f} {row['wall_s']:>7.1f} {row['memory_mb']:>6.0f} {row['turns']:>7.3f} "
-              f"{100 * row['max_error']:>9.2f}", flush=True)
+              f"{100 * row['max_error']:>11.2f} {100 * row['max_error_reference']:>9.2f}", flush=True)
     if args.json:
         with open(args.json, "w") as handle:
             json.dump(rows, handle, indent=2)

@@ -69,17 +69,19 @@ if FAST:  # a shorter heating: fewer steps, still past two turns
 
 results = {}
 if rank0:
-    print(f"{'case':<12} {'s mm':>6} {'r_c FE':>9} {'Timoshenko':>11} {'error %':>8}   DOFs  time s  turns")
+    print(f"{'case':<12} {'s mm':>6} {'r_c FE':>9} {'Timoshenko':>11} {'error %':>8} {'finite strain':>13} "
+          f"{'error %':>8}   DOFs  time s  turns")
 for case in demo_cases:
     scene = prepare(case, fidelity)
     result = lcfilm.solve(scene, out=output / case.name)
     results[case.name] = (case, scene, result)
     rows = compare(case, result.shape, scene.geometry.length)
-    for k, (s, expected, computed) in enumerate(rows):
+    for k, (s, timoshenko, finite, computed) in enumerate(rows):
         tail = f"  {result.dofs:>6d} {result.wall_time_s:>6.1f} {result.final['turns']:>6.2f}" if k == 0 else ""
         if rank0:
-            print(f"{case.name if k == 0 else '':<12} {s:>6.1f} {computed:>9.4f} {expected:>11.4f} "
-                  f"{100 * (computed - expected) / expected:>+8.2f}{tail}")
+            print(f"{case.name if k == 0 else '':<12} {s:>6.1f} {computed:>9.4f} {timoshenko:>11.4f} "
+                  f"{100 * (computed - timoshenko) / timoshenko:>+8.2f} {finite:>13.4f} "
+                  f"{100 * (computed - finite) / finite:>+8.2f}{tail}")
 
 # ## Plot: radius of curvature along the strip
 

@@ -4,6 +4,13 @@ Each case is a scene plus the local radius of curvature r_c(s) that theory
 predicts along the strip; the computed r_c is the reference-arc-length
 derivative of the centerline's bending rotation, averaged over a window of
 ±5 % of the length, at stations away from the clamp and the free end.
+
+Two references for the ply cases: Timoshenko's small-strain formula, and
+its finite-strain counterpart for the model solved here
+(:func:`lcfilm.analytical.finite_strain_laminate_curvature`). They differ
+at first order in the mismatch strain (1.6 % at the seed's ΔT = 90 K,
+Δε = 3.2 %), so the pass/fail test uses the finite-strain reference and the
+table shows both.
 """
 
 from __future__ import annotations
@@ -14,21 +21,22 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .analytical import splay_curvature, timoshenko_curvature
+from .analytical import finite_strain_laminate_curvature, splay_curvature, timoshenko_curvature
 from .metrics import CenterlineShape
 from .scene import Director, Geometry, Material, Model, Ply, Scene, Solver, Temperature, Thickness
 
 STATIONS = (0.2, 0.35, 0.5, 0.65, 0.8)  # fractions of the length
 WINDOW = 0.05
-TOLERANCE = {"fast": 0.25, "balanced": 0.04, "accurate": 0.015}  # relative, on r_c
+TOLERANCE = {"fast": 0.08, "balanced": 0.02, "accurate": 0.01}  # relative, on r_c
 
 
 @dataclass(frozen=True)
 class Case:
     name: str
     scene: Scene
-    expected_radius: Callable[[np.ndarray], np.ndarray]  # r_c at reference arc lengths s
+    expected_radius: Callable[[np.ndarray], np.ndarray]  # classical (small-strain) r_c at reference arc lengths s
     description: str
+    finite_strain_radius: Callable[[np.ndarray], np.ndarray] | None = None  # the model's own large-strain r_c
 
 
 def windowed_curvature(shape: CenterlineShape, s: np.ndarray, window: float) -> np.ndarray:
@@ -59,19 +67,40 @@ def bilayer_scene(name: str, modulus_ratio: float, bottom_fraction: float = 0.5,
     return _strip(name, thickness, plies, material, 20.0 + delta_T)
 
 
+def _bilayer_plies(scene: Scene) -> list[tuple[float, float, float, tuple[float, float, float]]]:
+    """(fraction, E, ν, diagonal eigenstrain) bottom to top: homeotropic ε* = (ε⊥, ε⊥, ε∥), planar (ε∥, ε⊥, ε⊥)."""
+    plies = []
+    for i, ply in enumerate(scene.plies):
+        material = scene.ply_material(i)
+        par, perp = material.strains(scene.temperature.end)
+        eps = (perp, perp, par) if abs(ply.tilt) == 90.0 else (par, perp, perp)
+        plies.append((ply.fraction, material.E_parallel, material.nu_parallel, eps))
+    return plies
+
+
 def bilayer_expectation(scene: Scene) -> Callable[[np.ndarray], np.ndarray]:
+    """Timoshenko's r_c(s) for the local thickness (small strain)."""
     bottom, top = scene.plies
     m = bottom.fraction / top.fraction
     n = scene.ply_material(0).E_parallel / scene.ply_material(1).E_parallel
-    T = scene.temperature.end
-    mat = scene.material
-    # Mismatch along x: the homeotropic ply expands by ε⊥, the planar one by ε∥.
-    eps_par, eps_perp = mat.strains(T)
-    mismatch = eps_perp - eps_par
+    eps_par, eps_perp = scene.ply_material(0).strains(scene.temperature.end)
+    mismatch = eps_perp - eps_par  # along x: the homeotropic ply expands by ε⊥, the planar one by ε∥
     thickness = scene.geometry.thickness
 
     def radius(s):
         return 1.0 / timoshenko_curvature(thickness.evaluate(s, 0 * s), mismatch, m, n)
+
+    return radius
+
+
+def bilayer_finite_strain(scene: Scene) -> Callable[[np.ndarray], np.ndarray]:
+    """The large-strain laminate r_c(s): the curvature scales exactly as 1/H, so one solve serves all s."""
+    plies = _bilayer_plies(scene)
+    kappa_unit = finite_strain_laminate_curvature(plies, 1.0)
+    thickness = scene.geometry.thickness
+
+    def radius(s):
+        return thickness.evaluate(s, 0 * s) / kappa_unit
 
     return radius
 
@@ -112,7 +141,7 @@ def splay_curvature_of_cells(scene: Scene, cells: int) -> float:
 def bilayer_case(name: str, modulus_ratio: float, bottom_fraction: float = 0.5, delta_T: float = 90.0,
                  thickness: Thickness | None = None, description: str = "") -> Case:
     scene = bilayer_scene(name, modulus_ratio, bottom_fraction, delta_T, thickness)
-    return Case(name, scene, bilayer_expectation(scene), description)
+    return Case(name, scene, bilayer_expectation(scene), description, bilayer_finite_strain(scene))
 
 
 def cases() -> list[Case]:
@@ -140,12 +169,14 @@ def prepare(case: Case, fidelity: str) -> Scene:
     return scene
 
 
-def compare(case: Case, shape: CenterlineShape, length: float) -> list[tuple[float, float, float]]:
-    """(s, expected r_c, computed r_c) at the stations."""
+def compare(case: Case, shape: CenterlineShape, length: float) -> list[tuple[float, float, float, float]]:
+    """(s, classical r_c, reference r_c, computed r_c) at the stations; the reference is the finite-strain
+    solution where the case has one, else the classical formula."""
     s = np.array(STATIONS) * length
     computed = 1.0 / windowed_curvature(shape, s, WINDOW * length)
-    expected = case.expected_radius(s)
-    return list(zip(s.tolist(), np.asarray(expected).tolist(), computed.tolist()))
+    classical = np.asarray(case.expected_radius(s), dtype=float)
+    reference = np.asarray(case.finite_strain_radius(s), dtype=float) if case.finite_strain_radius else classical
+    return list(zip(s.tolist(), classical.tolist(), reference.tolist(), computed.tolist()))
 
 
 def run_validation(fidelity: str = "balanced", wanted: list[str] | None = None, printer=print) -> bool:
@@ -156,9 +187,11 @@ def run_validation(fidelity: str = "balanced", wanted: list[str] | None = None, 
         known = ", ".join(c.name for c in cases())
         raise ValueError(f"--case: unknown case in {wanted}; known: {known}")
     tolerance = TOLERANCE[fidelity]
-    printer(f"lcfilm validate --fidelity {fidelity}: local radius of curvature r_c (mm), tolerance "
-            f"{100 * tolerance:.1f} %")
-    printer(f"{'case':<16} {'s (mm)':>7} {'expected':>10} {'computed':>10} {'error %':>8}  {'DOFs':>7} {'time s':>7}")
+    printer(f"lcfilm validate --fidelity {fidelity}: local radius of curvature r_c (mm) along the strip;")
+    printer(f"pass: |error| against the reference <= {100 * tolerance:.1f} % (reference: finite-strain laminate "
+            "for plies, else the classical formula)")
+    printer(f"{'case':<16} {'s mm':>6} {'classical':>10} {'reference':>10} {'computed':>10} {'err class %':>11} "
+            f"{'err ref %':>9} {'DOFs':>7} {'time s':>7}")
     all_ok = True
     for case in selected:
         scene = prepare(case, fidelity)
@@ -171,13 +204,14 @@ def run_validation(fidelity: str = "balanced", wanted: list[str] | None = None, 
             continue
         rows = compare(case, result.shape, scene.geometry.length)
         worst = 0.0
-        for k, (s, expected, computed) in enumerate(rows):
-            error = (computed - expected) / expected
+        for k, (s, classical, reference, computed) in enumerate(rows):
+            error = (computed - reference) / reference
             worst = max(worst, abs(error))
-            tail = f"  {result.dofs:>7d} {elapsed:>7.1f}" if k == 0 else ""
-            printer(f"{case.name if k == 0 else '':<16} {s:>7.2f} {expected:>10.5f} {computed:>10.5f} "
-                    f"{100 * error:>+8.2f}{tail}")
+            tail = f" {result.dofs:>7d} {elapsed:>7.1f}" if k == 0 else ""
+            printer(f"{case.name if k == 0 else '':<16} {s:>6.2f} {classical:>10.5f} {reference:>10.5f} "
+                    f"{computed:>10.5f} {100 * (computed - classical) / classical:>+11.2f} {100 * error:>+9.2f}{tail}")
         ok = worst <= tolerance
         all_ok &= ok
-        printer(f"{'':<16} {'max |error|':>29} {100 * worst:>8.2f}  {'ok' if ok else 'FAIL'}  ({case.description})")
+        printer(f"{'':<16} {'max |error| against the reference':>50} {100 * worst:>6.2f}  {'ok' if ok else 'FAIL'}"
+                f"  ({case.description})")
     return all_ok

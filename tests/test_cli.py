@@ -126,6 +126,14 @@ def test_check_and_help():
     assert result.returncode == 0, result.stderr
 
 
+@pytest.mark.mpi
+def test_check_and_validate_under_mpirun():
+    assert run_cli("check", str(ROOT / "demos" / "bilayer_m1.toml"), mpi=2).returncode == 0
+    result = run_cli("validate", "--fidelity", "fast", "--case", "bilayer-unequal", mpi=2)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert result.stdout.count("max |error|") == 1
+
+
 def test_validate_prints_a_table_and_passes():
     result = run_cli("validate", "--fidelity", "fast", "--case", "bilayer-unequal")
     assert result.returncode == 0, result.stdout + result.stderr

@@ -131,3 +131,42 @@ def test_tetrahedral_cells_bend_like_hexahedral_ones():
     result = solve(scene)
     assert result.completed
     assert np.max(np.abs(radius_errors(scene, result))) < 0.03
+
+
+def test_temperature_tables_match_constant_coefficients():
+    """Tabulated ε(T) equal to α ΔT gives the constant-α answer; moduli falling 10× through a glass
+    transition (ratio kept) leave an equal-ply bilayer's curvature unchanged (Timoshenko, m = 1)."""
+    from lcfilm.scene import Table
+
+    base = replace(bilayer_scene("tables", 1.0, delta_T=4.0),
+                   model=Model(size=1.0, size_across=2.5, cells_through_thickness=1, degree=2))
+    reference = solve(base).final["turns"]
+    temps = (0.0, 20.0, 22.0, 100.0)
+    material = replace(base.material,
+                       strain_parallel=Table(temps, tuple(-9e-5 * (t - 20.0) for t in temps)),
+                       strain_perpendicular=Table(temps, tuple(2.7e-4 * (t - 20.0) for t in temps)),
+                       modulus_parallel=Table(temps, (1000.0, 1000.0, 100.0, 100.0)),
+                       modulus_perpendicular=Table(temps, (1000.0, 1000.0, 100.0, 100.0)))
+    top = replace(material, path="layers[1].material")
+    plies = (base.layers[0], replace(base.layers[1], material=top))
+    tabulated = solve(replace(base, material=material, layers=plies)).final["turns"]
+    assert tabulated == pytest.approx(reference, rel=2e-3)
+
+
+def test_large_rotation_matches_the_finite_strain_laminate():
+    """ΔT = 60 K, one full turn: the film follows the large-strain laminate solution (0.5 %), which here
+    lies 1.1 % from Timoshenko's small-strain formula: the comparison tells the two apart."""
+    from lcfilm.validation import bilayer_finite_strain
+
+    scene = replace(bilayer_scene("fs", 1.0, delta_T=60.0, thickness=Thickness(value=0.05)),
+                    geometry=replace(bilayer_scene("fs", 1.0).geometry, length=10.0, thickness=Thickness(value=0.05)),
+                    model=Model(size=0.5, size_across=2.5, cells_through_thickness=1, degree=3))
+    result = solve(scene)
+    assert result.completed, result.message
+    assert result.final["turns"] > 0.9
+    s = np.array([6.0, 7.0, 8.0])  # past the clamp's boundary layer (about half the width)
+    computed = 1.0 / windowed_curvature(result.shape, s, 0.5)
+    finite = bilayer_finite_strain(scene)(s)
+    timoshenko = bilayer_expectation(scene)(s)
+    assert np.max(np.abs(computed / finite - 1)) < 0.005
+    assert np.min(np.abs(computed / timoshenko - 1)) > 0.007
