@@ -5,8 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from lcfilm.analytical import (finite_strain_laminate_curvature, laminate_curvature, splay_curvature,
-                               tapered_spiral_rotation, timoshenko_curvature, timoshenko_radius_equal_plies)
+from lcfilm.analytical import (
+    finite_strain_laminate_curvature,
+    laminate_curvature,
+    splay_curvature,
+    tapered_spiral_rotation,
+    timoshenko_curvature,
+    timoshenko_radius_equal_plies,
+)
 
 
 def test_timoshenko_forms_agree():
