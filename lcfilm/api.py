@@ -10,7 +10,7 @@ from pathlib import Path
 from mpi4py import MPI
 
 from . import fidelity
-from .continuation import StepOutcome, TemperatureStepper
+from .continuation import ArcLengthContinuation, StepOutcome, TemperatureStepper
 from .forms import FilmProblem
 from .mesh import MeshSpec, build_mesh
 from .metrics import Centerline, CenterlineShape
@@ -61,7 +61,8 @@ def _record(step: int, outcome: StepOutcome | None, temperature: float, shape: C
     return {"step": step, "temperature": temperature,
             "newton_iterations": outcome.newton_iterations if outcome else 0,
             "turns": shape.turns, "mean_curvature": shape.mean_curvature, "tip": shape.tip.tolist(),
-            "energy": energy, "step_wall_time_s": outcome.wall_time_s if outcome else 0.0}
+            "energy": energy, "step_wall_time_s": outcome.wall_time_s if outcome else 0.0,
+            "arc_length": outcome.arc_length if outcome else 0.0}
 
 
 def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
@@ -72,7 +73,10 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     film = build_mesh(mesh_spec(scene, disc), comm)
     problem = FilmProblem(scene, film, disc)
     solver = NewtonSolver(problem, scene.solver, petsc_options)
-    stepper = TemperatureStepper(problem, solver, scene.solver)
+    if scene.solver.method == "arc-length":
+        stepper = ArcLengthContinuation(problem, solver, scene.solver)
+    else:
+        stepper = TemperatureStepper(problem, solver, scene.solver)
     start, end = scene.output.centerline or scene.geometry.default_centerline()
     centerline = Centerline(film.mesh, scene.geometry.thickness, start, end, scene.output.centerline_points)
     writer = ResultsWriter(out, comm, problem, scene.output.vtk) if out is not None else None

@@ -16,9 +16,13 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import dolfinx.fem
+import dolfinx.fem.petsc
 import numpy as np
 from mpi4py import MPI
+from petsc4py import PETSc
 
+from . import _compat
 from .forms import FilmProblem
 from .scene import Solver as SolverSettings
 from .solver import NewtonSolver
@@ -36,6 +40,7 @@ class StepOutcome:
     newton_iterations: int
     step: float
     wall_time_s: float
+    arc_length: float = 0.0  # along the path, in K-equivalent units (arc-length continuation)
 
 
 @dataclass
@@ -115,3 +120,156 @@ class TemperatureStepper:
                 return result
         result.message = f"reached T = {converged_T:.6g} °C in {len(result.steps)} steps"
         return result
+
+
+class ArcLengthContinuation:
+    """Pseudo-arc-length (Riks) continuation in temperature, on PETSc objects.
+
+    The unknowns are (u, T); each step adds the linear constraint
+    t_u·(u − u_n)/U² + t_T (T − T_n)/Θ² = Δs along the unit tangent t of the
+    path (scaled by a displacement scale U and a temperature scale Θ), and
+    solves the bordered Newton system with one factorisation of the tangent
+    K and two solves per iteration (K a = −R, K b = ∂R/∂T), so it needs no
+    arc-length SNES (PETSc 3.18 has none). The corrector starts from the
+    converged point, so its first iteration is the tangent predictor. The
+    tangent of the next step is the secant of the last one, which never
+    reverses along the path; a temperature that passes the end is replaced by
+    a fixed-temperature Newton step landing exactly on it.
+    """
+
+    def __init__(self, problem: FilmProblem, solver: NewtonSolver, settings: SolverSettings):
+        self.problem = problem
+        self.solver = solver
+        self.settings = settings
+        self.stepper = TemperatureStepper(problem, solver, settings)
+        create = solver.b.duplicate
+        self.rhs, self.a, self.b, self.du, self.t_u, self.u_n = (create() for _ in range(6))
+        self.dRdT_form = dolfinx.fem.form(problem.temperature_derivative_form)
+        self.arc_length = 0.0
+
+    def _assemble_dRdT(self, x) -> None:
+        vec = self.b_T
+        with vec.localForm() as local:
+            local.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(vec, self.dRdT_form)
+        vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        _compat.set_bc(vec, self.problem.bcs, None, 0.0)
+
+    def run(self, end: float, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:
+        problem, settings, solver = self.problem, self.settings, self.solver
+        self.b_T = solver.b.duplicate()
+        start = problem.temperature
+        direction = 1.0 if end >= start else -1.0
+        theta = abs(end - start)
+        result = ContinuationResult(completed=True, message="")
+        if theta <= 1e-12:
+            result.message = "start and end temperatures coincide"
+            return result
+        u_vec = _compat.petsc_vec(problem.u)
+        x = solver.x
+        ksp = solver.snes.getKSP()
+        converged_T = start
+        u_vec.copy(self.u_n)
+        # Unit tangent in the scaled norm ‖(du, dT)‖² = du·du/U² + dT²/Θ²: the first step is along T
+        # alone (a plain temperature step); later ones follow the secant of the last step.
+        t_T = direction * theta
+        self.t_u.set(0.0)
+        scale_u = None  # U, fixed at the first solve
+        ds = settings.initial_step / theta
+        ds_min = settings.min_step / theta
+        ds_max = math.sqrt(2.0) * settings.max_step / theta
+        while True:
+            if abs(end - converged_T) <= 1e-12 * max(1.0, abs(end)):
+                break
+            tick = time.perf_counter()
+            outcome = self._corrector(x, ksp, converged_T, t_T, scale_u, theta, ds)
+            ok, iterations, T_new, scale = outcome
+            if scale_u is None and scale is not None:
+                scale_u = scale
+            elapsed = time.perf_counter() - tick
+            if ok and (T_new - end) * direction > 0:
+                # Past the end: land on it with a fixed-temperature step from the last converged state.
+                self.u_n.copy(u_vec)
+                problem.u.x.scatter_forward()
+                problem.set_temperature(end)
+                report = solver.solve(converged_T)
+                ok, iterations, T_new = report.converged and _finite(problem), iterations + report.iterations, end
+            if ok:
+                x_new = u_vec.copy()
+                x_new.axpy(-1.0, self.u_n)  # secant u part
+                dT = T_new - converged_T
+                step_norm = math.sqrt(x_new.dot(x_new) / scale_u**2 + dT**2 / theta**2)
+                if step_norm > 0:
+                    x_new.copy(self.t_u)
+                    self.t_u.scale(1.0 / step_norm)
+                    t_T = dT / step_norm
+                x_new.destroy()
+                self.arc_length += step_norm * theta
+                converged_T = T_new
+                u_vec.copy(self.u_n)
+                step = StepOutcome(temperature=T_new, newton_iterations=iterations, step=dT, wall_time_s=elapsed,
+                                   arc_length=self.arc_length)
+                result.steps.append(step)
+                logger.info("T = %.5g °C  arc length %.4g  %d iterations  %.1f s", T_new, self.arc_length,
+                            iterations, elapsed)
+                if on_step is not None:
+                    on_step(step)
+                if iterations < settings.target_iterations:
+                    ds = min(ds_max, ds * GROWTH)
+                elif iterations > settings.target_iterations:
+                    ds = max(ds_min, ds * SHRINK)
+                continue
+            result.failed_attempts += 1
+            self.u_n.copy(u_vec)
+            problem.u.x.scatter_forward()
+            problem.set_temperature(converged_T)
+            ds *= CUT_BACK
+            logger.warning("arc-length step from T = %.6g °C failed; cutting back to %.3g", converged_T, ds)
+            if ds < ds_min:
+                result.completed = False
+                result.message = (f"arc-length continuation did not converge beyond T = {converged_T:.6g} °C: the "
+                                  f"arc-length step fell below solver.min_step")
+                return result
+        result.message = f"reached T = {converged_T:.6g} °C in {len(result.steps)} arc-length steps"
+        return result
+
+    def _corrector(self, x, ksp, T_n: float, t_T: float, scale_u, theta: float, ds: float):
+        """Bordered Newton from (u_n, T_n); returns (converged, iterations, T, displacement scale)."""
+        problem, solver, settings = self.problem, self.solver, self.settings
+        self.u_n.copy(x)
+        solver.begin_step(T_n)
+        T = T_n
+        reference = None
+        for iteration in range(1, settings.max_iterations + 1):
+            problem.set_temperature(T)
+            solver._assemble_residual(None, x, self.rhs)
+            norm = self.rhs.norm()
+            if reference is not None and (norm <= settings.rtol * reference or norm <= settings.atol):
+                return True, iteration - 1, T, scale_u
+            if not math.isfinite(norm):
+                return False, iteration, T, scale_u
+            solver._assemble_jacobian(None, x, solver.A, solver.A)
+            self._assemble_dRdT(x)
+            ksp.setOperators(solver.A)
+            self.rhs.scale(-1.0)
+            ksp.solve(self.rhs, self.a)
+            ksp.solve(self.b_T, self.b)
+            if ksp.getConvergedReason() < 0:
+                return False, iteration, T, scale_u
+            if scale_u is None:
+                # Equal weight to u and T along the first tangent: U = Θ ‖K⁻¹ ∂R/∂T‖.
+                scale_u = theta * max(self.b.norm(), 1e-300)
+            # Constraint g = t_u·(x − u_n)/U² + t_T (T − T_n)/Θ² − Δs, linear: its Newton update is exact.
+            x.copy(self.du)
+            self.du.axpy(-1.0, self.u_n)
+            g = self.t_u.dot(self.du) / scale_u**2 + t_T * (T - T_n) / theta**2 - ds
+            denominator = t_T / theta**2 - self.t_u.dot(self.b) / scale_u**2
+            dT = (-g - self.t_u.dot(self.a) / scale_u**2) / denominator
+            # du = a − b dT
+            self.a.axpy(-dT, self.b)
+            x.axpy(1.0, self.a)
+            T += dT
+            if reference is None:
+                reference = max(self.b_T.norm() * abs(dT), 1e-300)
+            solver._to_function(x)
+        return False, settings.max_iterations, T, scale_u

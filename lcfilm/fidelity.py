@@ -32,14 +32,15 @@ class Level:
     cells_min: int  # at least this many cells along a rectangle, or across another outline
     cells_across_width: int  # rectangles: cells across the width
     cells_per_ply: int
-    cells_continuous: int  # continuous (splay/twist) profiles: cells through the whole thickness
+    cells_continuous: int  # continuous profiles: DG0 cells through the thickness (staircase error 2.7 % at 4,
+    # 0.65 % at 8, 0.29 % at 12 for a 90°→0° splay)
     degree: int
 
 
 LEVELS = {
     "fast": Level(3.0, 12, 2, 1, 4, 3),
-    "balanced": Level(1.5, 16, 2, 1, 6, 3),
-    "accurate": Level(0.75, 24, 3, 1, 8, 3),
+    "balanced": Level(1.5, 16, 2, 1, 8, 3),
+    "accurate": Level(0.75, 24, 3, 1, 12, 3),
 }
 
 

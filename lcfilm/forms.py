@@ -37,6 +37,10 @@ from .scene import Scene
 logger = logging.getLogger(__name__)
 
 
+MATERIAL_FIELDS = ("lam", "mu_T", "mu_L", "a", "b", "eps_par", "eps_perp")
+RATES = tuple(f"{name}_rate" for name in MATERIAL_FIELDS)
+
+
 class FilmProblem:
     """Fields and forms for one scene on one mesh."""
 
@@ -72,7 +76,7 @@ class FilmProblem:
         self.N.x.array.reshape(-1, 9)[cell_dofs_tensor] = nn
         self.N.x.scatter_forward()
 
-        names = ("lam", "mu_T", "mu_L", "a", "b", "eps_par", "eps_perp", "eps_par_s", "eps_perp_s")
+        names = MATERIAL_FIELDS + ("eps_par_s", "eps_perp_s") + RATES
         self.fields = {name: dolfinx.fem.Function(Q, name=name) for name in names}
         self.ply_id = dolfinx.fem.Function(Q, name="ply")
         self.ply_id.x.array[self.cell_dofs_scalar] = self.ply_index.astype(float)
@@ -95,6 +99,13 @@ class FilmProblem:
         self.energy_form = 0.5 * ufl.inner(S, elastic_strain) * self.dx
         self.residual_form = ufl.inner(S, green_lagrange_variation(u, v)) * self.dx
         S_mixed = stress(linearised_green_lagrange(self.u_base, u) - eps_star_s, self.N, *C)
+        # ∂R/∂T in the current configuration, for arc-length continuation: the moduli's and the
+        # eigenstrain's temperature rates (per ply, from the material's tables) at fixed u.
+        C_rate = tuple(f[f"{name}_rate"] for name in ("lam", "mu_T", "mu_L", "a", "b"))
+        eps_rate = eigenstrain(self.N, f["eps_par_rate"], f["eps_perp_rate"])
+        self.temperature_derivative_form = ufl.inner(
+            stress(elastic_strain, self.N, *C_rate) - stress(eps_rate, self.N, *C), green_lagrange_variation(u, v)
+        ) * self.dx
         self.jacobian_form = (
             ufl.inner(stress(green_lagrange_variation(u, du), self.N, *C), green_lagrange_variation(u, v))
             + ufl.inner(S_mixed, green_lagrange_second_variation(du, v))
@@ -110,14 +121,21 @@ class FilmProblem:
             func.x.array[self.cell_dofs_scalar] = per_cell[:, k]
             func.x.scatter_forward()
 
-    def set_temperature(self, T: float) -> None:
-        """Moduli and eigenstrains at temperature T (uniform)."""
-        self.temperature = T
+    def _material_values(self, T: float) -> list[tuple[float, ...]]:
         values = []
         for i in range(len(self.scene.plies)):
             material = self.scene.ply_material(i)
             values.append(material_coefficients(material, T).as_tuple() + material.strains(T))
-        self._per_ply(values, ("lam", "mu_T", "mu_L", "a", "b", "eps_par", "eps_perp"))
+        return values
+
+    def set_temperature(self, T: float) -> None:
+        """Moduli and eigenstrains at temperature T (uniform), and their temperature rates."""
+        self.temperature = T
+        self._per_ply(self._material_values(T), MATERIAL_FIELDS)
+        # Central differences: exact for constant α and inside the linear pieces of a table.
+        h = 1e-4
+        above, below = np.array(self._material_values(T + h)), np.array(self._material_values(T - h))
+        self._per_ply(list((above - below) / (2 * h)), RATES)
 
     def set_stress_temperature(self, T: float) -> None:
         """Temperature of the eigenstrain in the mixed-Newton stress."""
@@ -130,16 +148,19 @@ class FilmProblem:
         clamp = self.scene.supports.clamp
         fdim = mesh.topology.dim - 1
         x = mesh.geometry.x
-        if clamp in ("x-min", "x-max"):
-            local = x[:, 0].min() if clamp == "x-min" else -x[:, 0].max()
-            xc = self.comm.allreduce(local, op=MPI.MIN)
-            xc = xc if clamp == "x-min" else -xc
-            tol = 1e-9 * max(1.0, abs(xc)) + 1e-12
-            facets = dolfinx.mesh.locate_entities_boundary(mesh, fdim, lambda p: np.abs(p[0] - xc) < tol)
-            dofs = dolfinx.fem.locate_dofs_topological(self.V, fdim, facets)
-            n_global = self.comm.allreduce(len(facets), op=MPI.SUM)
-            if n_global == 0:
-                raise RuntimeError(f"supports.clamp = {clamp!r}: no boundary facets found at x = {xc}")
+        if clamp in ("x-min", "x-max", "x-both"):
+            ends = {"x-min": ("min",), "x-max": ("max",), "x-both": ("min", "max")}[clamp]
+            facets = []
+            for end in ends:
+                local = x[:, 0].min() if end == "min" else -x[:, 0].max()
+                xc = self.comm.allreduce(local, op=MPI.MIN) * (1.0 if end == "min" else -1.0)
+                tol = 1e-9 * max(1.0, abs(xc)) + 1e-12
+                found = dolfinx.mesh.locate_entities_boundary(mesh, fdim, lambda p, xc=xc, tol=tol:
+                                                              np.abs(p[0] - xc) < tol)
+                if self.comm.allreduce(len(found), op=MPI.SUM) == 0:
+                    raise RuntimeError(f"supports.clamp = {clamp!r}: no boundary facets found at x = {xc}")
+                facets.append(found)
+            dofs = dolfinx.fem.locate_dofs_topological(self.V, fdim, np.unique(np.concatenate(facets)))
             zero = np.zeros(3, dtype=PETSc.ScalarType)
             return [dolfinx.fem.dirichletbc(zero, dofs, self.V)]
         return self._rigid_body_constraints()

@@ -400,8 +400,8 @@ class Supports:
     clamp: str = "x-min"
 
     def __post_init__(self):
-        _require(self.clamp in ("x-min", "x-max", "none"), "supports.clamp",
-                 f"expected 'x-min', 'x-max' or 'none', got {self.clamp!r}")
+        _require(self.clamp in ("x-min", "x-max", "x-both", "none"), "supports.clamp",
+                 f"expected 'x-min', 'x-max', 'x-both' or 'none', got {self.clamp!r}")
 
 
 FIDELITIES = ("fast", "balanced", "accurate")
@@ -451,7 +451,8 @@ class Solver:
     petsc_options: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self):
-        _require(self.method == "steps", "solver.method", f"expected 'steps', got {self.method!r}")
+        _require(self.method in ("steps", "arc-length"), "solver.method",
+                 f"expected 'steps' or 'arc-length', got {self.method!r}")
         for name in ("initial_step", "min_step", "max_step", "rtol", "atol"):
             _positive(getattr(self, name), f"solver.{name}")
         _require(self.min_step <= self.initial_step <= self.max_step, "solver.initial_step",

@@ -54,7 +54,6 @@ class NewtonSolver:
         self.x = dolfinx.fem.petsc.create_vector(self.residual)
         self.x_last = dolfinx.fem.petsc.create_vector(self.residual)
         self._first_jacobian = True
-        self._stress_temperature_pending = False
 
         prefix = f"lcfilm_{id(self)}_"
         options = PETSc.Options()
@@ -116,10 +115,9 @@ class NewtonSolver:
             # First iteration: the converged stress of the step's start (u_base and ε*_s set by solve).
             self._first_jacobian = False
         else:
-            # Later iterations: the stress the previous iterate's linearised strain predicts.
-            if self._stress_temperature_pending:
-                problem.set_stress_temperature(problem.temperature)
-                self._stress_temperature_pending = False
+            # Later iterations: the stress the previous iterate's linearised strain predicts, at the
+            # iterate's temperature (which moves during arc-length continuation).
+            problem.set_stress_temperature(problem.temperature)
             self.x_last.copy(base)
         problem.u_base.x.scatter_forward()
         x.copy(self.x_last)
@@ -135,14 +133,8 @@ class NewtonSolver:
         stress is the converged stress there.
         """
         problem = self.problem
-        u_vec = _compat.petsc_vec(problem.u)
-        u_vec.copy(self.x)
-        u_vec.copy(_compat.petsc_vec(problem.u_base))
-        problem.u_base.x.scatter_forward()
-        if self.mixed:
-            problem.set_stress_temperature(start_temperature)
-            self._stress_temperature_pending = True
-        self._first_jacobian = True
+        _compat.petsc_vec(problem.u).copy(self.x)
+        self.begin_step(start_temperature)
         self.snes.solve(None, self.x)
         reason = self.snes.getConvergedReason()
         iterations = self.snes.getIterationNumber()
@@ -151,6 +143,15 @@ class NewtonSolver:
         if self.mixed:
             problem.set_stress_temperature(problem.temperature)
         return SolveReport(converged=reason > 0, iterations=iterations, reason=reason, residual_norm=norm)
+
+    def begin_step(self, start_temperature: float) -> None:
+        """Start a continuation step from the converged ``u`` at ``start_temperature``."""
+        problem = self.problem
+        _compat.petsc_vec(problem.u).copy(_compat.petsc_vec(problem.u_base))
+        problem.u_base.x.scatter_forward()
+        if self.mixed:
+            problem.set_stress_temperature(start_temperature)
+        self._first_jacobian = True
 
     def destroy(self) -> None:
         self.snes.destroy()

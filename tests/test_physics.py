@@ -11,7 +11,7 @@ import pytest
 
 from lcfilm.analytical import splay_curvature, tapered_spiral_rotation
 from lcfilm.api import solve
-from lcfilm.scene import Model, Temperature, Thickness
+from lcfilm.scene import Model, Solver, Temperature, Thickness
 from lcfilm.validation import (
     STATIONS,
     bilayer_expectation,
@@ -170,3 +170,18 @@ def test_large_rotation_matches_the_finite_strain_laminate():
     timoshenko = bilayer_expectation(scene)(s)
     assert np.max(np.abs(computed / finite - 1)) < 0.005
     assert np.min(np.abs(computed / timoshenko - 1)) > 0.007
+
+
+def test_arc_length_and_temperature_steps_agree_where_the_path_does_not_turn():
+    """On a monotonic path both continuations land on the same state at the end temperature."""
+    finals = {}
+    for method in ("steps", "arc-length"):
+        scene = replace(bilayer_scene("arc", 1.0, delta_T=30.0),
+                        model=Model(size=0.5, size_across=2.5, cells_through_thickness=1, degree=2),
+                        solver=Solver(method=method))
+        result = solve(scene)
+        assert result.completed, result.message
+        assert result.final["temperature"] == pytest.approx(50.0, abs=1e-12)
+        finals[method] = result.final
+    assert finals["arc-length"]["turns"] == pytest.approx(finals["steps"]["turns"], rel=1e-7)
+    assert finals["arc-length"]["arc_length"] > 30.0  # the path's length counts the displacement too
