@@ -30,6 +30,7 @@ from .solver import NewtonSolver
 logger = logging.getLogger(__name__)
 
 GROWTH = 1.5
+MAX_STRETCH = 1.5  # arc-length steps: converged length / requested length above which a step is refused
 SHRINK = 0.7
 CUT_BACK = 0.5
 
@@ -199,6 +200,13 @@ class ArcLengthContinuation:
                 x_new.axpy(-1.0, self.u_n)  # secant u part
                 dT = T_new - converged_T
                 step_norm = math.sqrt(x_new.dot(x_new) / scale_u**2 + dT**2 / theta**2)
+                first = result.steps == []  # its constraint fixes ΔT alone: nothing to compare with
+                if not first and T_new != end and step_norm > MAX_STRETCH * ds:
+                    # The corrector wandered far off the predicted arc (jumped to another branch): retry
+                    # with a shorter arc instead of skipping part of the path.
+                    x_new.destroy()
+                    ok = False
+            if ok:
                 if step_norm > 0:
                     x_new.copy(self.t_u)
                     self.t_u.scale(1.0 / step_norm)

@@ -1,0 +1,85 @@
+"""A thermally driven snap-through: the equilibrium path turns back in temperature.
+
+A strip clamped at both ends, thinner in the middle, made of two homeotropic plies with tabulated
+in-plane strains: first the bottom ply grows more (bias upward), then both expand (the strip buckles
+into an upward arch), then the top ply overtakes the bottom by far, pushing the arch down until it
+snaps at a limit point in T. Plain temperature stepping cannot pass that point; arc-length
+continuation follows the path round it, with T falling along the unstable branch.
+"""
+
+import numpy as np
+import pytest
+
+from lcfilm.api import solve
+from lcfilm.scene import (Director, Geometry, Material, Model, Ply, Scene, Solver, Supports, Table, Temperature,
+                          Thickness)
+
+
+def smoothstep(t, a, b):
+    r = np.clip((t - a) / (b - a), 0.0, 1.0)
+    return r * r * (3 - 2 * r)
+
+
+def snap_scene(method: str) -> Scene:
+    T = np.linspace(20.0, 100.0, 81)
+    mean = 3e-3 * smoothstep(T, 35.0, 50.0)
+    delta = 2e-3 * smoothstep(T, 20.0, 35.0) - 1e-2 * smoothstep(T, 50.0, 100.0)
+
+    def ply(index: int, sign: float) -> Ply:
+        strain = Table(tuple(T), tuple(mean + sign * delta / 2))
+        material = Material(E_parallel=1000.0, E_perpendicular=1000.0, strain_parallel=strain,
+                            strain_perpendicular=strain, path=f"layers[{index}].material")
+        return Ply(fraction=0.5, tilt=90.0, material=material, index=index)
+
+    return Scene(name=f"snap-{method}",
+                 geometry=Geometry(length=10.0, width=1.0, thickness=Thickness(kind="radial", center=(5.0, 0.0),
+                                                                                inner=0.03, outer=0.06, radius=5.0)),
+                 director=Director(profile="layers"), layers=(ply(0, 1.0), ply(1, -1.0)),
+                 temperature=Temperature(start=20.0, end=100.0), supports=Supports(clamp="x-both"),
+                 model=Model(size=0.25, size_across=0.5, degree=2, cells_through_thickness=1),
+                 solver=Solver(method=method, initial_step=5.0, max_step=10.0, min_step=0.05, max_iterations=15))
+
+
+def midspan_rise(result) -> np.ndarray:
+    h_mid = 0.03
+    return np.array([shape.position[len(shape.position) // 2][2] - h_mid / 2 for shape in result.shapes])
+
+
+@pytest.fixture(scope="module")
+def paths():
+    return {method: solve(snap_scene(method), keep_shapes=True) for method in ("steps", "arc-length")}
+
+
+def test_stepping_stops_at_the_limit_point(paths):
+    steps = paths["steps"]
+    assert not steps.completed
+    assert "did not converge beyond" in steps.message
+    temps = np.array([s["temperature"] for s in steps.steps])
+    assert np.all(np.diff(temps) > 0)
+
+
+def test_arc_length_turns_round_the_limit_point(paths):
+    arc, steps = paths["arc-length"], paths["steps"]
+    temps = np.array([s["temperature"] for s in arc.steps])
+    top = int(np.argmax(temps))
+    # The path passes the limit point and comes back down by more than 10 K: T decreases along it.
+    assert 0 < top < len(temps) - 1
+    assert temps[top] - temps[top:].min() > 10.0
+    # The stepping run stalled at that same limit point.
+    assert temps[top] == pytest.approx(steps.steps[-1]["temperature"], abs=0.5)
+    # Along the turn the arch keeps flattening: a continuous path, not a jump to another branch.
+    rise = midspan_rise(arc)
+    assert np.all(np.diff(rise[top - 3: top + 10]) < 0)
+    arcs = np.array([s["arc_length"] for s in arc.steps])
+    assert np.all(np.diff(arcs) > 0)
+
+
+def test_both_agree_away_from_the_turn(paths):
+    arc, steps = paths["arc-length"], paths["steps"]
+    temps_arc = np.array([s["temperature"] for s in arc.steps])
+    rise_arc = midspan_rise(arc)
+    rise_steps = midspan_rise(steps)
+    top = int(np.argmax(temps_arc))
+    for T, rise in zip([s["temperature"] for s in steps.steps], rise_steps):
+        if 40.0 < T < temps_arc[top] - 5.0:
+            assert np.interp(T, temps_arc[:top + 1], rise_arc[:top + 1]) == pytest.approx(rise, abs=2e-3)
