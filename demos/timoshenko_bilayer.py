@@ -94,7 +94,7 @@ if rank0:
         ax_r.plot(s, case.expected_radius(s), "-", color=line.get_color(), label=f"{name} Timoshenko")
         xyz = result.shape.position
         ax_shape.plot(xyz[:, 0], xyz[:, 2], color=line.get_color(), label=name)
-    ax_r.axvspan(STATIONS[0] * 20, STATIONS[-1] * 20, color="0.93", zorder=0)
+    ax_r.axvspan(STATIONS[0] * 20, STATIONS[-1] * 20, color="0.93", zorder=0)  # the compared stretch
     ax_r.set_xlabel("reference arc length s (mm)")
     ax_r.set_ylabel("radius of curvature r_c (mm)")
     ax_r.legend(fontsize=7)

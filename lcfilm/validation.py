@@ -25,7 +25,8 @@ from .analytical import finite_strain_laminate_curvature, splay_curvature, timos
 from .metrics import CenterlineShape
 from .scene import Director, Geometry, Material, Model, Ply, Scene, Solver, Temperature, Thickness
 
-STATIONS = (0.2, 0.35, 0.5, 0.65, 0.8)  # fractions of the length
+STATIONS = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8)  # fractions of the length: past the clamp's boundary layer
+# (about one width: 5 mm on the seed's strips) and short of the free end
 WINDOW = 0.05
 TOLERANCE = {"fast": 0.08, "balanced": 0.02, "accurate": 0.01}  # relative, on r_c
 
@@ -124,6 +125,25 @@ def splay_expectation(scene: Scene) -> Callable[[np.ndarray], np.ndarray]:
     return radius
 
 
+def splay_finite_strain(scene: Scene, plies: int = 200) -> Callable[[np.ndarray], np.ndarray]:
+    """The large-strain laminate r_c of a planar-axis splay (thin plies at the profile's values; the
+    transverse-shear part of ε*, which does not bend a free laminate, is left out)."""
+    eps_par, eps_perp = scene.material.strains(scene.temperature.end)
+    director = scene.director
+    zeta = (np.arange(plies) + 0.5) / plies
+    tilt = np.radians(director.tilt_bottom + (director.tilt_top - director.tilt_bottom) * zeta)
+    delta = eps_par - eps_perp
+    layers = [(1.0 / plies, scene.material.E_parallel, scene.material.nu_parallel,
+               (eps_perp + delta * np.cos(t) ** 2, eps_perp, eps_perp + delta * np.sin(t) ** 2)) for t in tilt]
+    kappa_unit = finite_strain_laminate_curvature(layers, 1.0, points_per_ply=2)
+    h = scene.geometry.thickness
+
+    def radius(s):
+        return h.evaluate(s, 0 * s) / kappa_unit
+
+    return radius
+
+
 def splay_curvature_of_cells(scene: Scene, cells: int) -> float:
     """Beam curvature of the splay profile as ``cells`` DG0 cells hold it (constant at each cell's midpoint).
 
@@ -155,7 +175,7 @@ def cases() -> list[Case]:
                      thickness=Thickness(kind="uniform", value=0.04),
                      description="Timoshenko general form, plies 30/70 %, E1 = 2 E2, 40 µm, ΔT 40 K"),
         Case("splay", splay_scene(), splay_expectation(splay_scene()),
-             "laminate theory, splay 90°→0°, 30 µm, ΔT 30 K"),
+             "laminate theory, splay 90°→0°, 30 µm, ΔT 30 K", splay_finite_strain(splay_scene())),
     ]
 
 

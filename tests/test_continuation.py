@@ -11,8 +11,19 @@ import numpy as np
 import pytest
 
 from lcfilm.api import solve
-from lcfilm.scene import (Director, Geometry, Material, Model, Ply, Scene, Solver, Supports, Table, Temperature,
-                          Thickness)
+from lcfilm.scene import (
+    Director,
+    Geometry,
+    Material,
+    Model,
+    Ply,
+    Scene,
+    Solver,
+    Supports,
+    Table,
+    Temperature,
+    Thickness,
+)
 
 
 def smoothstep(t, a, b):

@@ -22,8 +22,8 @@ from lcfilm.validation import (
 )
 
 
-def radius_errors(scene, result):
-    s = np.array(STATIONS) * scene.geometry.length
+def radius_errors(scene, result, stations=STATIONS):
+    s = np.array(stations) * scene.geometry.length
     computed = 1.0 / windowed_curvature(result.shape, s, 0.05 * scene.geometry.length)
     expected = bilayer_expectation(scene)(s)
     return (computed - expected) / expected
@@ -31,12 +31,16 @@ def radius_errors(scene, result):
 
 @pytest.mark.parametrize("ratio, bottom", [(1.0, 0.5), (10.0, 0.5), (2.0, 0.3)])
 def test_bilayer_small_rotation_matches_timoshenko(ratio, bottom):
-    """ΔT = 2 K: the linear regime, where Timoshenko's formula is exact up to discretisation (< 1 %)."""
+    """ΔT = 2 K: the linear regime, where Timoshenko's formula is exact up to discretisation (< 1 %).
+
+    The flat film's clamp boundary layer reaches about 1.5 widths (7 mm) into the strip when the plies'
+    moduli differ tenfold (+1.5 % at 6 mm, whatever the mesh), so the stations start at half the length.
+    """
     scene = bilayer_scene("small", ratio, bottom_fraction=bottom, delta_T=2.0)
     scene = replace(scene, model=Model(size=0.5, size_across=2.5, cells_through_thickness=1, degree=2))
     result = solve(scene)
     assert result.completed
-    errors = radius_errors(scene, result)
+    errors = radius_errors(scene, result, stations=(0.5, 0.6, 0.7, 0.8))
     assert np.max(np.abs(errors)) < 0.01, errors
 
 
