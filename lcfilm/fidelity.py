@@ -33,14 +33,14 @@ class Level:
     cells_across_width: int  # rectangles: cells across the width
     cells_per_ply: int
     cells_continuous: int  # continuous profiles: DG0 cells through the thickness (staircase error 2.7 % at 4,
-    # 0.65 % at 8, 0.29 % at 12 for a 90°→0° splay)
+    # 0.65 % at 8, 0.29 % at 12 for a 90°→0° splay; 12 costs 5× the DOFs of 8 at degree 3)
     degree: int
 
 
 LEVELS = {
     "fast": Level(3.0, 12, 2, 1, 4, 3),
     "balanced": Level(1.5, 16, 2, 1, 8, 3),
-    "accurate": Level(0.75, 24, 3, 1, 12, 3),
+    "accurate": Level(0.75, 24, 3, 1, 8, 3),
 }
 
 
