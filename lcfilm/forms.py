@@ -97,6 +97,7 @@ class FilmProblem:
         elastic_strain = green_lagrange(u) - eps_star
         S = stress(elastic_strain, self.N, *C)
         self.energy_form = 0.5 * ufl.inner(S, elastic_strain) * self.dx
+        self._energy = None  # its compiled form, made on first use
         self.residual_form = ufl.inner(S, green_lagrange_variation(u, v)) * self.dx
         S_mixed = stress(linearised_green_lagrange(self.u_base, u) - eps_star_s, self.N, *C)
         # ∂R/∂T in the current configuration, for arc-length continuation: the moduli's and the
@@ -195,7 +196,9 @@ class FilmProblem:
 
     # ------------------------------------------------------------------ quantities
     def energy(self) -> float:
-        value = dolfinx.fem.assemble_scalar(dolfinx.fem.form(self.energy_form))
+        if self._energy is None:
+            self._energy = dolfinx.fem.form(self.energy_form)  # compiled once, assembled every step
+        value = dolfinx.fem.assemble_scalar(self._energy)
         return self.comm.allreduce(value, op=MPI.SUM)
 
     def num_dofs(self) -> int:
