@@ -142,13 +142,13 @@ class ArcLengthContinuation:
         self.problem = problem
         self.solver = solver
         self.settings = settings
-        self.stepper = TemperatureStepper(problem, solver, settings)
         create = solver.b.duplicate
-        self.rhs, self.a, self.b, self.du, self.t_u, self.u_n = (create() for _ in range(6))
+        self.rhs, self.a, self.b, self.du, self.t_u, self.u_n, self.b_T = (create() for _ in range(7))
         self.dRdT_form = dolfinx.fem.form(problem.temperature_derivative_form)
         self.arc_length = 0.0
 
-    def _assemble_dRdT(self, x) -> None:
+    def _assemble_dRdT(self) -> None:
+        """∂R/∂T at the current (u, T) into b_T, zero on the supports."""
         vec = self.b_T
         with vec.localForm() as local:
             local.set(0.0)
@@ -158,7 +158,6 @@ class ArcLengthContinuation:
 
     def run(self, end: float, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:
         problem, settings, solver = self.problem, self.settings, self.solver
-        self.b_T = solver.b.duplicate()
         start = problem.temperature
         direction = 1.0 if end >= start else -1.0
         theta = abs(end - start)
@@ -257,7 +256,7 @@ class ArcLengthContinuation:
             if not math.isfinite(norm):
                 return False, iteration, T, scale_u
             solver._assemble_jacobian(None, x, solver.A, solver.A)
-            self._assemble_dRdT(x)
+            self._assemble_dRdT()
             ksp.setOperators(solver.A)
             self.rhs.scale(-1.0)
             ksp.solve(self.rhs, self.a)

@@ -98,27 +98,16 @@ def centerline_shape(s: np.ndarray, bottom: np.ndarray, middle: np.ndarray, top:
     """Signed rotation of the mid-line tangent about the film's own bending axis t × normal."""
     tangents = np.diff(middle, axis=0)
     tangents /= np.linalg.norm(tangents, axis=1)[:, None]
-    normals = top - bottom
+    normals = top - bottom  # the deformed thickness fibre
     normals /= np.linalg.norm(normals, axis=1)[:, None]
-    segment_normals = 0.5 * (normals[1:] + normals[:-1])
-    dtheta = np.zeros(len(tangents) - 1)
-    for i in range(len(tangents) - 1):
-        t0, t1 = tangents[i], tangents[i + 1]
-        axis = np.cross(t0, segment_normals[i + 1] if i + 1 < len(segment_normals) else segment_normals[i])
-        axis /= np.linalg.norm(axis)
-        dtheta[i] = np.arctan2(np.dot(np.cross(t0, t1), axis), np.dot(t0, t1))
+    t0, t1 = tangents[:-1], tangents[1:]
+    axis = np.cross(t0, normals[1:-1])  # at the interior points, where consecutive segments meet
+    axis /= np.linalg.norm(axis, axis=1)[:, None]
+    dtheta = np.arctan2(np.einsum("ij,ij->i", np.cross(t0, t1), axis), np.einsum("ij,ij->i", t0, t1))
     angle = np.concatenate([[0.0], np.cumsum(dtheta)])
     total = float(angle[-1])
-    length = float(s[-1] - s[0])
     ds = np.diff(s)
-    s_mid = 0.5 * (s[1:] + s[:-1])
-    curvature = dtheta / (0.5 * (ds[1:] + ds[:-1]))
-    turns = total / (2.0 * np.pi)
-    return CenterlineShape(s=s, position=middle, tangent_angle=angle, turns=turns,
-                           mean_curvature=total / length, curvature=curvature, curvature_s=s[1:-1],
-                           tip=middle[-1].copy()) if len(s_mid) else None
-
-
-def local_radius(shape: CenterlineShape, s: np.ndarray) -> np.ndarray:
-    """Radius of curvature 1/κ(s) at reference arc lengths s (linear interpolation of κ)."""
-    return 1.0 / np.interp(s, shape.curvature_s, shape.curvature)
+    return CenterlineShape(s=s, position=middle, tangent_angle=angle, turns=total / (2.0 * np.pi),
+                           mean_curvature=total / float(s[-1] - s[0]),
+                           curvature=dtheta / (0.5 * (ds[1:] + ds[:-1])), curvature_s=s[1:-1],
+                           tip=middle[-1].copy())
