@@ -189,3 +189,17 @@ def test_arc_length_and_temperature_steps_agree_where_the_path_does_not_turn():
         finals[method] = result.final
     assert finals["arc-length"]["turns"] == pytest.approx(finals["steps"]["turns"], rel=1e-7)
     assert finals["arc-length"]["arc_length"] > 30.0  # the path's length counts the displacement too
+
+
+def test_tapered_splay_rolls_into_a_logarithmic_spiral():
+    """κ = C / h(s) with h linear: total rotation Θ = C L ln(h0/h1) / (h0 − h1), C = 12 |Δε| / π².
+    35 → 15 µm, ΔT 34 K: just over two turns, within 3 % (balanced; measured −2.2 %)."""
+    thickness = Thickness(kind="linear", start=0.035, end=0.015, start_point=(0.0, 0.0), end_point=(20.0, 0.0))
+    scene = replace(splay_scene(delta_T=34.0), model=Model(fidelity="balanced"))
+    scene = replace(scene, geometry=replace(scene.geometry, thickness=thickness))
+    result = solve(scene)
+    assert result.completed, result.message
+    mismatch = 3.6e-4 * 34.0
+    expected = tapered_spiral_rotation(12 * mismatch / np.pi**2, 20.0, 0.035, 0.015) / (2 * np.pi)
+    assert expected > 2.0
+    assert result.final["turns"] == pytest.approx(expected, rel=0.03)
