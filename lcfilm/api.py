@@ -13,7 +13,7 @@ from . import fidelity
 from .continuation import ArcLengthContinuation, StepOutcome, TemperatureStepper
 from .forms import FilmProblem
 from .mesh import MeshSpec, build_mesh
-from .metrics import Centerline, CenterlineShape
+from .metrics import Centerline, CenterlineShape, centerline_self_contact
 from .output import ResultsWriter, versions
 from .scene import Scene
 from .solver import NewtonSolver
@@ -35,6 +35,7 @@ class Result:
     problem: FilmProblem | None = None
     shape: CenterlineShape | None = None  # final centerline
     shapes: list[CenterlineShape] = field(default_factory=list)  # one per converged step
+    self_intersection: float | None = None  # first temperature at which the film passes through itself
 
     @property
     def completed(self) -> bool:
@@ -48,7 +49,7 @@ class Result:
         return {"name": self.scene.name, "status": self.status, "message": self.message, "versions": versions(),
                 "ranks": MPI.COMM_WORLD.size if self.problem is None else self.problem.comm.size,
                 "dofs": self.dofs, "wall_time_s": self.wall_time_s, "model": self.discretisation,
-                "steps": self.steps, "final": self.final}
+                "self_intersection": self.self_intersection, "steps": self.steps, "final": self.final}
 
 
 def mesh_spec(scene: Scene, disc: fidelity.Discretisation) -> MeshSpec:
@@ -91,6 +92,10 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
         if keep_shapes:
             result.shapes.append(shape)
         result.steps.append(_record(index, outcome, problem.temperature, shape, problem.energy()))
+        if result.self_intersection is None and centerline_self_contact(shape, centerline.thickness):
+            result.self_intersection = problem.temperature
+            logger.warning("the film passes through itself at T = %.4g °C: the model has no self-contact, so "
+                           "the shape beyond this point is not physical", problem.temperature)
         result.wall_time_s = time.perf_counter() - tick
         if writer is not None:
             if index % scene.output.every == 0 or outcome is None:

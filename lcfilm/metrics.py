@@ -76,6 +76,7 @@ class Centerline:
         t = np.linspace(0.0, 1.0, count)
         xy = start[None, :] + t[:, None] * (end - start)[None, :]
         h = thickness.evaluate(xy[:, 0], xy[:, 1])
+        self.thickness = h
         self.s = t * np.linalg.norm(end - start)
         self.length = float(self.s[-1])
         layers = []
@@ -94,6 +95,15 @@ class Centerline:
         return centerline_shape(self.s, bottom, middle, top)
 
 
+def point_angles(segment_angles: np.ndarray) -> np.ndarray:
+    """Rotation at the points from the per-segment rotation: averaged inside, extrapolated linearly to the
+    two ends (the end segments' midpoints alone would miss half a segment of rotation at each end)."""
+    inner = 0.5 * (segment_angles[1:] + segment_angles[:-1])
+    first = 1.5 * segment_angles[0] - 0.5 * segment_angles[1]
+    last = 1.5 * segment_angles[-1] - 0.5 * segment_angles[-2]
+    return np.concatenate([[first], inner, [last]])
+
+
 def centerline_shape(s: np.ndarray, bottom: np.ndarray, middle: np.ndarray, top: np.ndarray) -> CenterlineShape:
     """Signed rotation of the mid-line tangent about the film's own bending axis t × normal."""
     tangents = np.diff(middle, axis=0)
@@ -104,10 +114,26 @@ def centerline_shape(s: np.ndarray, bottom: np.ndarray, middle: np.ndarray, top:
     axis = np.cross(t0, normals[1:-1])  # at the interior points, where consecutive segments meet
     axis /= np.linalg.norm(axis, axis=1)[:, None]
     dtheta = np.arctan2(np.einsum("ij,ij->i", np.cross(t0, t1), axis), np.einsum("ij,ij->i", t0, t1))
-    angle = np.concatenate([[0.0], np.cumsum(dtheta)])
-    total = float(angle[-1])
+    angle = np.concatenate([[0.0], np.cumsum(dtheta)])  # per segment, at the segments' midpoints
+    at_points = point_angles(angle)
+    total = float(at_points[-1] - at_points[0])
     ds = np.diff(s)
     return CenterlineShape(s=s, position=middle, tangent_angle=angle, turns=total / (2.0 * np.pi),
                            mean_curvature=total / float(s[-1] - s[0]),
                            curvature=dtheta / (0.5 * (ds[1:] + ds[:-1])), curvature_s=s[1:-1],
                            tip=middle[-1].copy())
+
+
+def centerline_self_contact(shape: CenterlineShape, thickness: np.ndarray) -> bool:
+    """True when two parts of the deformed mid-line more than half a turn apart come closer than their
+    mean thickness: the rolled film then passes through itself (the model has no self-contact).
+
+    ``thickness`` is h at the centerline points. The half-turn condition keeps neighbouring points of
+    the same coil out of the comparison.
+    """
+    points = shape.position
+    angle = point_angles(shape.tangent_angle)
+    apart = np.abs(angle[:, None] - angle[None, :]) > np.pi
+    distance = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
+    touching = distance < 0.5 * (thickness[:, None] + thickness[None, :])
+    return bool(np.any(apart & touching))

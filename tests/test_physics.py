@@ -52,6 +52,7 @@ def test_bilayer_rolls_several_turns_fast():
     expected_turns = tapered_spiral_rotation(1.5 * 3.6e-4 * 90.0, 20.0, 0.05, 0.02) / (2 * np.pi)
     assert expected_turns > 4.5
     assert result.final["turns"] == pytest.approx(expected_turns, rel=0.1)
+    assert result.self_intersection is None  # the tapered spiral's coils nest without touching
 
 
 def test_in_plane_refinement_converges_at_second_order():
@@ -203,3 +204,16 @@ def test_tapered_splay_rolls_into_a_logarithmic_spiral():
     expected = tapered_spiral_rotation(12 * mismatch / np.pi**2, 20.0, 0.035, 0.015) / (2 * np.pi)
     assert expected > 2.0
     assert result.final["turns"] == pytest.approx(expected, rel=0.03)
+
+
+def test_a_uniform_strip_rolled_past_one_turn_is_flagged():
+    """Uniform thickness: every coil has the same radius, so past one turn the film passes through itself."""
+    scene = replace(bilayer_scene("uniform", 1.0, delta_T=60.0, thickness=Thickness(value=0.05)),
+                    model=Model(fidelity="fast"))
+    result = solve(scene)
+    assert result.completed
+    assert result.final["turns"] > 1.5
+    assert result.self_intersection is not None
+    turns_then = next(s["turns"] for s in result.steps if s["temperature"] == result.self_intersection)
+    assert turns_then > 0.9
+    assert result.summary()["self_intersection"] == result.self_intersection
