@@ -49,7 +49,15 @@ class ContinuationResult:
     completed: bool
     message: str
     steps: list[StepOutcome] = field(default_factory=list)
-    failed_attempts: int = 0
+
+
+def adapt(size: float, iterations: int, target: int, smallest: float, largest: float) -> float:
+    """Next step size: grow after an easy step, shrink after a hard one (target Newton iterations)."""
+    if iterations < target:
+        return min(largest, size * GROWTH)
+    if iterations > target:
+        return max(smallest, size * SHRINK)
+    return size
 
 
 def _finite(problem: FilmProblem) -> bool:
@@ -99,14 +107,9 @@ class TemperatureStepper:
                             report.iterations, elapsed)
                 if on_step is not None:
                     on_step(outcome)
-                if report.iterations < settings.target_iterations:
-                    step = min(settings.max_step, this_step * GROWTH)
-                elif report.iterations > settings.target_iterations:
-                    step = max(settings.min_step, this_step * SHRINK)
-                else:
-                    step = this_step
+                step = adapt(this_step, report.iterations, settings.target_iterations, settings.min_step,
+                             settings.max_step)
                 continue
-            result.failed_attempts += 1
             problem.u.x.array[:] = converged_u
             problem.u.x.scatter_forward()
             problem.set_temperature(converged_T)
@@ -221,12 +224,8 @@ class ArcLengthContinuation:
                             iterations, elapsed)
                 if on_step is not None:
                     on_step(step)
-                if iterations < settings.target_iterations:
-                    ds = min(ds_max, ds * GROWTH)
-                elif iterations > settings.target_iterations:
-                    ds = max(ds_min, ds * SHRINK)
+                ds = adapt(ds, iterations, settings.target_iterations, ds_min, ds_max)
                 continue
-            result.failed_attempts += 1
             self.u_n.copy(u_vec)
             problem.u.x.scatter_forward()
             problem.set_temperature(converged_T)

@@ -62,8 +62,6 @@ class CenterlineShape:
     tangent_angle: np.ndarray  # cumulative signed bending rotation at segment midpoints (n-1,)
     turns: float
     mean_curvature: float
-    curvature: np.ndarray  # dθ/ds per interior point (n-2,), reference arc length
-    curvature_s: np.ndarray  # where `curvature` applies
     tip: np.ndarray
 
 
@@ -117,11 +115,8 @@ def centerline_shape(s: np.ndarray, bottom: np.ndarray, middle: np.ndarray, top:
     angle = np.concatenate([[0.0], np.cumsum(dtheta)])  # per segment, at the segments' midpoints
     at_points = point_angles(angle)
     total = float(at_points[-1] - at_points[0])
-    ds = np.diff(s)
     return CenterlineShape(s=s, position=middle, tangent_angle=angle, turns=total / (2.0 * np.pi),
-                           mean_curvature=total / float(s[-1] - s[0]),
-                           curvature=dtheta / (0.5 * (ds[1:] + ds[:-1])), curvature_s=s[1:-1],
-                           tip=middle[-1].copy())
+                           mean_curvature=total / float(s[-1] - s[0]), tip=middle[-1].copy())
 
 
 def centerline_self_contact(shape: CenterlineShape, thickness: np.ndarray) -> bool:

@@ -16,6 +16,8 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 try:
     import tomllib
 except ModuleNotFoundError:  # Python < 3.11
@@ -139,33 +141,27 @@ class Thickness:
             _positive(self.outer, f"{p}.outer")
             _positive(self.radius, f"{p}.radius")
 
-    def _weight(self, x, y, lib):
+    def _weight(self, x, y):
         if self.kind == "linear":
             (x0, y0), (x1, y1) = self.start_point, self.end_point
             d2 = (x1 - x0) ** 2 + (y1 - y0) ** 2
             s = ((x - x0) * (x1 - x0) + (y - y0) * (y1 - y0)) / d2
         else:
-            r = lib.sqrt((x - self.center[0]) ** 2 + (y - self.center[1]) ** 2)
+            r = np.hypot(x - self.center[0], y - self.center[1])
             s = r / self.radius
         return s
 
     def evaluate(self, x, y):
         """h at arrays of points (numpy)."""
-        import numpy as np
-
         x = np.asarray(x, dtype=float)
         if self.kind == "uniform":
             return np.full_like(x, self.value)
-        s = np.clip(self._weight(x, np.asarray(y, dtype=float), np), 0.0, 1.0)
+        s = np.clip(self._weight(x, np.asarray(y, dtype=float)), 0.0, 1.0)
         a, b = (self.start, self.end) if self.kind == "linear" else (self.inner, self.outer)
         return a + (b - a) * s
 
     def minimum(self) -> float:
         return self.value if self.kind == "uniform" else min(
-            (self.start, self.end) if self.kind == "linear" else (self.inner, self.outer))
-
-    def maximum(self) -> float:
-        return self.value if self.kind == "uniform" else max(
             (self.start, self.end) if self.kind == "linear" else (self.inner, self.outer))
 
 
@@ -508,9 +504,6 @@ class Scene:
     def ply_material(self, index: int) -> Material:
         ply = self.plies[index]
         return ply.material if ply.material is not None else self.material
-
-    def with_model(self, **changes) -> Scene:
-        return replace(self, model=replace(self.model, **changes))
 
     @classmethod
     def from_toml(cls, filename: str | Path) -> Scene:
