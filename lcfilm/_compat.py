@@ -51,10 +51,16 @@ def interpolation_points(V) -> np.ndarray:
     return points() if callable(points) else points
 
 
+def compile_expression(expr, V):
+    """A UFL expression compiled for interpolation into V (compile once, interpolate often)."""
+    return dolfinx.fem.Expression(expr, interpolation_points(V))
+
+
 def interpolate_expression(function, expr) -> None:
-    """Interpolate a UFL expression into ``function``."""
-    V = function.function_space
-    function.interpolate(dolfinx.fem.Expression(expr, interpolation_points(V)))
+    """Interpolate a UFL expression (or a compiled one) into ``function``."""
+    if not isinstance(expr, dolfinx.fem.Expression):
+        expr = compile_expression(expr, function.function_space)
+    function.interpolate(expr)
     function.x.scatter_forward()
 
 

@@ -53,8 +53,10 @@ class Result:
 
 
 def mesh_spec(scene: Scene, disc: fidelity.Discretisation) -> MeshSpec:
-    return MeshSpec(geometry=scene.geometry, ply_fractions=tuple(p.fraction for p in scene.plies), size=disc.size,
-                    cells_per_ply=disc.cells_per_ply, cell=disc.cell, size_across=disc.size_across)
+    nominal = tuple(float(f) for f in scene.ply_fractions_at(scene.geometry.thickness.minimum()))
+    return MeshSpec(geometry=scene.geometry, ply_fractions=nominal, size=disc.size,
+                    cells_per_ply=disc.cells_per_ply, cell=disc.cell, size_across=disc.size_across,
+                    local_fractions=scene.ply_fractions_at if scene.varying_ply_fractions else None)
 
 
 def _record(step: int, outcome: StepOutcome | None, temperature: float, shape: CenterlineShape,

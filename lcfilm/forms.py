@@ -28,6 +28,7 @@ from .kinematics import (
     green_lagrange,
     green_lagrange_second_variation,
     green_lagrange_variation,
+    lamina_curvatures,
     linearised_green_lagrange,
 )
 from .material import eigenstrain, material_coefficients, stress
@@ -98,6 +99,7 @@ class FilmProblem:
         S = stress(elastic_strain, self.N, *C)
         self.energy_form = 0.5 * ufl.inner(S, elastic_strain) * self.dx
         self._energy = None  # its compiled form, made on first use
+        self._curvatures = None  # DG0 fields and their compiled expressions, made on first use
         self.residual_form = ufl.inner(S, green_lagrange_variation(u, v)) * self.dx
         S_mixed = stress(linearised_green_lagrange(self.u_base, u) - eps_star_s, self.N, *C)
         # ∂R/∂T in the current configuration, for arc-length continuation: the moduli's and the
@@ -200,6 +202,18 @@ class FilmProblem:
             self._energy = dolfinx.fem.form(self.energy_form)  # compiled once, assembled every step
         value = dolfinx.fem.assemble_scalar(self._energy)
         return self.comm.allreduce(value, op=MPI.SUM)
+
+    def curvature_fields(self) -> dict:
+        """Per-cell curvatures of the deformed film (1/mm, at cell midpoints, positive towards +z):
+        ``curvature`` the principal curvature of larger magnitude (1/r_c) and ``gaussian_curvature``."""
+        if self._curvatures is None:
+            Q = self.ply_id.function_space
+            dominant, _, gauss = lamina_curvatures(self.u)
+            self._curvatures = {name: (dolfinx.fem.Function(Q, name=name), _compat.compile_expression(expr, Q))
+                                for name, expr in (("curvature", dominant), ("gaussian_curvature", gauss))}
+        for function, expr in self._curvatures.values():
+            _compat.interpolate_expression(function, expr)
+        return {name: function for name, (function, _) in self._curvatures.items()}
 
     def num_dofs(self) -> int:
         imap = self.V.dofmap.index_map

@@ -14,6 +14,7 @@ import logging
 import math
 import os
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,6 +37,9 @@ class MeshSpec:
     cells_per_ply: tuple[int, ...]
     cell: str = "hexahedron"  # hexahedron | tetrahedron
     size_across: float | None = None  # rectangles: cell size across the width (default: size)
+    # Ply fractions that vary with the local thickness: h (N,) → fractions (plies, N). The mesh is built
+    # with ``ply_fractions`` and each ply's nodes are then mapped to its local share.
+    local_fractions: Callable | None = None
 
     def __post_init__(self):
         if self.size_across is not None and self.size_across <= 0:
@@ -219,7 +223,7 @@ def build_mesh(spec: MeshSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> FilmMesh:
         x, cells = extrude(points, planar, layer_fractions(spec), spec.cell)
     mesh = _compat.create_mesh(comm, cells, x, spec.cell)
     ply_tags = _ply_tags(mesh, spec)
-    apply_thickness(mesh, spec.geometry)
+    apply_thickness(mesh, spec)
     return FilmMesh(mesh=mesh, ply_tags=ply_tags, spec=spec)
 
 
@@ -236,10 +240,21 @@ def _ply_tags(mesh, spec: MeshSpec):
     return dolfinx.mesh.meshtags(mesh, tdim, cells, values)
 
 
-def apply_thickness(mesh, geometry: Geometry) -> None:
-    """Map the reference z ∈ [0, 1] (thickness fraction) to z = ζ h(x, y)."""
+def apply_thickness(mesh, spec: MeshSpec) -> None:
+    """Map the reference z ∈ [0, 1] (thickness fraction) to z = ζ h(x, y), plies to their local shares."""
     x = mesh.geometry.x
-    x[:, 2] = x[:, 2] * geometry.thickness.evaluate(x[:, 0], x[:, 1])
+    h = spec.geometry.thickness.evaluate(x[:, 0], x[:, 1])
+    zeta = x[:, 2].copy()
+    if spec.local_fractions is not None:
+        nominal = np.concatenate([[0.0], np.cumsum(spec.ply_fractions)])
+        nominal[-1] = 1.0
+        local = np.vstack([np.zeros((1, len(h))), np.cumsum(np.atleast_2d(spec.local_fractions(h)), axis=0)])
+        local[-1] = 1.0
+        ply = np.clip(np.searchsorted(nominal, zeta, side="right") - 1, 0, len(spec.ply_fractions) - 1)
+        within = (zeta - nominal[ply]) / (nominal[ply + 1] - nominal[ply])
+        nodes = np.arange(len(h))
+        zeta = local[ply, nodes] + within * (local[ply + 1, nodes] - local[ply, nodes])
+    x[:, 2] = zeta * h
 
 
 def ply_index_per_cell(film: FilmMesh) -> np.ndarray:

@@ -100,10 +100,11 @@ class ResultsWriter:
         if self._vtk is None:
             return
         self.temperature_field.x.array[:] = temperature
+        curvatures = list(self.problem.curvature_fields().values())
         if self.curved_u is not self.problem.u:
             self.curved_u.interpolate(self.problem.u)
-        self._vtk.write_function([self.curved_u, *self.cell_fields], temperature)
-        self._frames.write(temperature, {f.name: f for f in self.cell_fields})
+        self._vtk.write_function([self.curved_u, *self.cell_fields, *curvatures], temperature)
+        self._frames.write(temperature, {f.name: f for f in (*self.cell_fields, *curvatures)})
 
     def close(self) -> None:
         if self._vtk is not None:

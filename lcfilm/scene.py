@@ -59,33 +59,27 @@ def _point(value, path: str) -> tuple[float, float]:
 
 @dataclass(frozen=True)
 class Table:
-    """Piecewise-linear table y(T), held constant beyond its ends."""
+    """Piecewise-linear table y(x), held constant beyond its ends (x: temperature or thickness)."""
 
-    temperature: tuple[float, ...]
+    x: tuple[float, ...]
     values: tuple[float, ...]
     path: str = "table"
+    x_name: str = "temperature"
 
     def __post_init__(self):
-        _require(len(self.temperature) >= 2, self.path, "expected at least two rows")
-        _require(len(self.temperature) == len(self.values), self.path,
-                 f"expected as many values as temperatures, got {len(self.values)} and {len(self.temperature)}")
-        for i, (t, v) in enumerate(zip(self.temperature, self.values)):
-            _finite(t, f"{self.path}.temperature[{i}]")
+        _require(len(self.x) >= 2, self.path, "expected at least two rows")
+        _require(len(self.x) == len(self.values), self.path,
+                 f"expected as many values as {self.x_name}s, got {len(self.values)} and {len(self.x)}")
+        for i, (t, v) in enumerate(zip(self.x, self.values)):
+            _finite(t, f"{self.path}.{self.x_name}[{i}]")
             _finite(v, f"{self.path}[{i}]")
-        _require(all(b > a for a, b in zip(self.temperature, self.temperature[1:])), self.path,
-                 "expected strictly increasing temperatures")
+        _require(all(b > a for a, b in zip(self.x, self.x[1:])), self.path,
+                 f"expected strictly increasing {self.x_name}s")
 
-    def __call__(self, T: float) -> float:
-        ts, vs = self.temperature, self.values
-        if T <= ts[0]:
-            return vs[0]
-        if T >= ts[-1]:
-            return vs[-1]
-        for i in range(len(ts) - 1):
-            if ts[i] <= T <= ts[i + 1]:
-                w = (T - ts[i]) / (ts[i + 1] - ts[i])
-                return (1 - w) * vs[i] + w * vs[i + 1]
-        raise AssertionError("unreachable")
+    def __call__(self, x):
+        """y at x (a number or a numpy array)."""
+        y = np.interp(x, self.x, self.values)
+        return float(y) if np.ndim(y) == 0 else y
 
 
 def read_csv_columns(filename: Path, columns: tuple[str, ...], path: str) -> dict[str, tuple[float, ...]]:
@@ -333,7 +327,7 @@ class Material:
     def _modulus_pairs(self):
         if self.modulus_parallel is None:
             return [(self.E_parallel, self.E_perpendicular)]
-        temps = sorted(set(self.modulus_parallel.temperature) | set(self.modulus_perpendicular.temperature))
+        temps = sorted(set(self.modulus_parallel.x) | set(self.modulus_perpendicular.x))
         return [(self.modulus_parallel(t), self.modulus_perpendicular(t)) for t in temps]
 
     def moduli(self, T: float) -> tuple[float, float]:
@@ -361,7 +355,10 @@ class Material:
 
 @dataclass(frozen=True)
 class Ply:
-    fraction: float
+    """A ply of the film. ``fraction`` is its share of the local thickness: a number, or a table
+    against the total thickness (mm) where the ply depths depend on it (as measured by SEM)."""
+
+    fraction: float | Table
     tilt: float = 0.0
     angle: float = 0.0
     material: Material | None = None  # None: the scene's material
@@ -369,11 +366,28 @@ class Ply:
 
     def __post_init__(self):
         p = f"layers[{self.index}]"
-        _require(isinstance(self.fraction, (int, float)) and 0 < self.fraction <= 1, f"{p}.fraction",
-                 f"expected a fraction in (0, 1], got {self.fraction!r}")
+        if isinstance(self.fraction, Table):
+            _require(self.fraction.x_name == "thickness", f"{p}.fraction",
+                     f"expected a table against thickness, got one against {self.fraction.x_name}")
+            for i, (h, f) in enumerate(zip(self.fraction.x, self.fraction.values)):
+                _require(h > 0, f"{p}.fraction.thickness[{i}]", f"expected a positive thickness (mm), got {h!r}")
+                _require(0 < f <= 1, f"{p}.fraction[{i}]", f"expected a fraction in (0, 1], got {f!r}")
+        else:
+            _require(isinstance(self.fraction, (int, float)) and 0 < self.fraction <= 1, f"{p}.fraction",
+                     f"expected a fraction in (0, 1] or a table against thickness, got {self.fraction!r}")
         _require(isinstance(self.tilt, (int, float)) and -90 <= self.tilt <= 90, f"{p}.tilt",
                  f"expected a tilt in [-90, 90] degrees, got {self.tilt!r}")
         _finite(self.angle, f"{p}.angle")
+
+    def fraction_at(self, thickness):
+        """The ply's share of a total thickness (number or numpy array, mm)."""
+        if isinstance(self.fraction, Table):
+            return self.fraction(thickness)
+        return self.fraction if np.ndim(thickness) == 0 else np.full(np.shape(thickness), float(self.fraction))
+
+    @property
+    def thickness_breakpoints(self) -> tuple[float, ...]:
+        return self.fraction.x if isinstance(self.fraction, Table) else ()
 
 
 # --------------------------------------------------------------------------- loading, supports, model
@@ -491,10 +505,23 @@ class Scene:
     def __post_init__(self):
         _require(isinstance(self.name, str) and self.name.strip() != "", "name", "expected a non-empty string")
         if self.layers:
-            total = sum(p.fraction for p in self.layers)
-            _require(abs(total - 1.0) < 1e-9, "layers", f"expected ply fractions summing to 1, got {total:.12g}")
+            # Piecewise-linear fractions: their sum is linear between the union of breakpoints.
+            breakpoints = sorted({h for p in self.layers for h in p.thickness_breakpoints}) or [1.0]
+            for h in breakpoints:
+                total = sum(p.fraction_at(h) for p in self.layers)
+                where = f" at thickness {h:g} mm" if len(breakpoints) > 1 or self.layers[0].thickness_breakpoints else ""
+                _require(abs(total - 1.0) < 1e-9, "layers", f"expected ply fractions summing to 1{where}, "
+                         f"got {total:.12g}")
         else:
             _require(self.director.profile != "layers", "layers", "profile 'layers' needs [[layers]]")
+
+    @property
+    def varying_ply_fractions(self) -> bool:
+        return any(p.thickness_breakpoints for p in self.layers)
+
+    def ply_fractions_at(self, thickness) -> np.ndarray:
+        """Ply fractions at local total thicknesses: shape (plies,) or (plies, N)."""
+        return np.array([p.fraction_at(thickness) for p in self.plies], dtype=float)
 
     @property
     def plies(self) -> tuple[Ply, ...]:
@@ -595,15 +622,25 @@ def _director(data: dict) -> Director:
     return Director(**kwargs)
 
 
-def _table(value, path: str, base: Path, column: str) -> Table:
-    """An inline table {temperature = [...], value = [...]} or 'file.csv' (columns temperature, <column>)."""
+def _table(value, path: str, base: Path, column: str, x_name: str = "temperature") -> Table:
+    """A piecewise-linear table: inline {<x_name> = [...], value = [...]}, or from a CSV file with a
+    header row: 'file.csv' (columns <x_name> and <column>) or {file = "file.csv", column = "name"}."""
     if isinstance(value, str):
-        cols = read_csv_columns(base / value, ("temperature", column), path)
-        return Table(cols["temperature"], cols[column], path=path)
-    _check_keys(value, {"temperature", "value"}, path)
-    for key in ("temperature", "value"):
-        _require(isinstance(value.get(key), list), f"{path}.{key}", "expected a list of numbers")
-    return Table(tuple(float(t) for t in value["temperature"]), tuple(float(v) for v in value["value"]), path=path)
+        value = {"file": value}
+    _require(isinstance(value, dict), path, f"expected a table, a CSV file name or a number, got {value!r}")
+    if "file" in value:
+        _check_keys(value, {"file", "column"}, path)
+        file = _typed(value, "file", str, path)
+        column = _typed(value, "column", str, path, column)
+        cols = read_csv_columns(base / file, (x_name, column), path)
+        return Table(cols[x_name], cols[column], path=path, x_name=x_name)
+    _check_keys(value, {x_name, "value"}, path)
+    for key in (x_name, "value"):
+        _require(isinstance(value.get(key), list) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                          for v in value.get(key, [])),
+                 f"{path}.{key}", "expected a list of numbers")
+    return Table(tuple(float(t) for t in value[x_name]), tuple(float(v) for v in value["value"]), path=path,
+                 x_name=x_name)
 
 
 _MATERIAL_SCALARS = {"E_parallel": float, "E_perpendicular": float, "nu_parallel": float, "nu_perpendicular": float,
@@ -625,6 +662,13 @@ def _material(data: dict, path: str, base: Path, parent: Material | None = None)
     return Material(**kwargs)
 
 
+def _fraction(value, path: str, base: Path) -> float | Table:
+    """A ply fraction: a number, or a table against the total thickness in mm."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    return _table(value, path, base, "fraction", x_name="thickness")
+
+
 def _layers(items, base: Path, material: Material) -> tuple[Ply, ...]:
     _require(isinstance(items, list) and items, "layers", "expected an array of tables [[layers]]")
     plies = []
@@ -632,7 +676,8 @@ def _layers(items, base: Path, material: Material) -> tuple[Ply, ...]:
         p = f"layers[{i}]"
         _check_keys(item, {"fraction", "tilt", "angle", "material"}, p)
         _require("fraction" in item, f"{p}.fraction", "required: the ply's share of the thickness")
-        kwargs = _scalars(item, {"fraction": float, "tilt": float, "angle": float}, p)
+        kwargs = _scalars(item, {"tilt": float, "angle": float}, p)
+        kwargs["fraction"] = _fraction(item["fraction"], f"{p}.fraction", base)
         if "material" in item:
             kwargs["material"] = _material(item["material"], f"{p}.material", base, parent=material)
         plies.append(Ply(index=i, **kwargs))

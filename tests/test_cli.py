@@ -73,8 +73,11 @@ def test_deformed_film_is_readable_by_meshio(write_scene, tmp_path):
     deformed = mesh.points + displacement
     tip = np.array(summary["final"]["tip"])
     assert np.min(np.linalg.norm(deformed - tip, axis=1)) < 0.05
-    assert {"director_z", "ply", "temperature"} <= set(mesh.cell_data)
+    assert {"director_z", "ply", "temperature", "curvature", "gaussian_curvature"} <= set(mesh.cell_data)
     assert np.allclose(mesh.cell_data["temperature"][0], summary["final"]["temperature"])
+    # Curvature field against the run's mean curvature (2π turns / L): same sign and scale.
+    kappa = mesh.cell_data["curvature"][0]
+    assert np.median(kappa) == pytest.approx(summary["final"]["mean_curvature"], rel=0.25)
 
 
 def test_failed_solve_exits_1_and_keeps_converged_steps(write_scene, tmp_path):

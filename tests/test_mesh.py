@@ -73,3 +73,33 @@ def test_meshes_are_cached():
     other = MeshSpec(Geometry(shape="rectangle", length=3.0, width=1.0, thickness=Thickness(value=0.2)),
                      (1.0,), 0.5, (1,))
     assert other.key() == spec.key()
+
+
+def test_ply_fractions_that_vary_with_thickness():
+    """Each ply takes its tabulated share of the local thickness: here f₀(h) = 10 h (mm), f₁ = 1 − f₀."""
+    from lcfilm.scene import Ply, Scene, Table
+
+    thickness = Thickness(kind="linear", start=0.05, end=0.02, start_point=(0.0, 0.0), end_point=(10.0, 0.0))
+    geometry = Geometry(shape="rectangle", length=10.0, width=2.0, thickness=thickness)
+    bottom = Table((0.02, 0.05), (0.2, 0.5), x_name="thickness")
+    top = Table((0.02, 0.05), (0.8, 0.5), x_name="thickness")
+    scene = Scene(geometry=geometry, layers=(Ply(fraction=bottom, tilt=90.0), Ply(fraction=top, index=1)))
+    assert scene.varying_ply_fractions
+    film = build_mesh(MeshSpec(geometry, (0.2, 0.8), 0.5, (1, 2), local_fractions=scene.ply_fractions_at))
+    # ∫ f₀ h dA = 2 ∫ 10 h² dx, h linear: ∫ h² dx = L (h₀² + h₀h₁ + h₁²)/3. Straight cell edges under
+    # the parabolic ply boundary cost O(size²) (3e-4 here).
+    bottom_volume = 2.0 * 10.0 * 10.0 * (0.05**2 + 0.05 * 0.02 + 0.02**2) / 3.0
+    assert volume(film) == pytest.approx(2.0 * 10.0 * 0.035, rel=1e-12)
+    assert volume(film, 0) == pytest.approx(bottom_volume, rel=1e-3)
+    assert volume(film, 0) != pytest.approx(0.2 * 0.7, rel=0.1)  # not the nominal fraction
+
+
+def test_ply_fractions_must_sum_to_one_at_every_thickness():
+    from lcfilm.scene import Ply, Scene, SceneError, Table
+
+    bottom = Table((0.02, 0.05), (0.2, 0.5), x_name="thickness")
+    top = Table((0.02, 0.03, 0.05), (0.8, 0.6, 0.5), x_name="thickness")  # 0.9 at 0.03 mm
+    with pytest.raises(SceneError, match=r"layers: .*summing to 1 at thickness 0.03 mm"):
+        Scene(layers=(Ply(fraction=bottom), Ply(fraction=top, index=1)))
+    with pytest.raises(SceneError, match=r"layers\[0\].fraction: expected a table against thickness"):
+        Ply(fraction=Table((20.0, 30.0), (0.5, 0.5)))

@@ -8,6 +8,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from mpi4py import MPI
 
 from lcfilm.analytical import splay_curvature, tapered_spiral_rotation
 from lcfilm.api import solve
@@ -175,6 +176,27 @@ def test_large_rotation_matches_the_finite_strain_laminate():
     timoshenko = bilayer_expectation(scene)(s)
     assert np.max(np.abs(computed / finite - 1)) < 0.005
     assert np.min(np.abs(computed / timoshenko - 1)) > 0.007
+
+    # The per-cell curvature field (what the pictures colour by) is the spatial curvature of each
+    # lamina: its two plies' radii average to the deformed mid-line's radius, the rotation of the
+    # centerline over a window divided by the window's deformed length (measured 0.34 % apart: the cells
+    # sit at y = ±1.25 mm, the centerline at y = 0).
+    problem = result.problem
+    kappa = problem.curvature_fields()["curvature"].x.array[problem.cell_dofs_scalar]
+    owned = problem.mesh.topology.index_map(3).size_local
+    x = problem.midpoints[:owned, 0]
+    window = (x > 5.5) & (x < 8.5)
+    comm = problem.comm
+    radius_sum = comm.allreduce(np.sum(1.0 / kappa[:owned][window]), op=MPI.SUM)
+    radius_field = radius_sum / comm.allreduce(int(window.sum()), op=MPI.SUM)
+    shape = result.shape
+    inside = (shape.s >= 5.5) & (shape.s <= 8.5)
+    deformed_length = np.sum(np.linalg.norm(np.diff(shape.position[inside], axis=0), axis=1))
+    s_in = shape.s[inside]
+    rotation = windowed_curvature(shape, np.array([7.0]), 0.5 * (s_in[-1] - s_in[0]))[0] * (s_in[-1] - s_in[0])
+    assert radius_field == pytest.approx(deformed_length / rotation, rel=5e-3)
+    gauss = problem.curvature_fields()["gaussian_curvature"].x.array[problem.cell_dofs_scalar][:owned][window]
+    assert np.max(np.abs(gauss)) < 0.05 * np.min(kappa[:owned][window]) ** 2  # a cylinder
 
 
 def test_arc_length_and_temperature_steps_agree_where_the_path_does_not_turn():

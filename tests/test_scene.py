@@ -137,3 +137,21 @@ def test_cli_reports_toml_syntax_errors_with_exit_2(write_scene):
     assert result.returncode == 2
     assert "TOML syntax error" in result.stderr and "line 6" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_ply_fractions_against_thickness_from_toml_and_csv(write_scene, tmp_path):
+    (tmp_path / "plies.csv").write_text("# representative SEM depths\nthickness,bottom,top\n"
+                                        "0.015,0.4,0.6\n0.035,0.3,0.7\n")
+    layers = ('[[layers]]\ntilt = 90.0\nfraction = { file = "plies.csv", column = "bottom" }\n'
+              '[[layers]]\ntilt = 0.0\nfraction = { thickness = [0.015, 0.035], value = [0.6, 0.7] }\n')
+    text = GOOD.replace('[director]\nprofile = "splay"\ntilt_bottom = 90.0\ntilt_top = 0.0\n', layers)
+    scene = Scene.from_toml(write_scene(text))
+    assert scene.varying_ply_fractions
+    assert scene.ply_fractions_at(0.025) == pytest.approx([0.35, 0.65])
+    assert scene.ply_fractions_at(0.05) == pytest.approx([0.3, 0.7])  # held beyond the table
+    bad = text.replace("column = \"bottom\"", "column = \"middle\"")
+    with pytest.raises(SceneError, match=r"layers\[0\].fraction: CSV plies.csv lacks columns \['middle'\]"):
+        Scene.from_toml(write_scene(bad))
+    bad = text.replace("value = [0.6, 0.7]", "value = [0.6, \"a\"]")
+    with pytest.raises(SceneError, match=r"layers\[1\].fraction.value: expected a list of numbers"):
+        Scene.from_toml(write_scene(bad))
