@@ -16,12 +16,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import resource
-import shutil
-import subprocess
-import sys
 from dataclasses import replace
+
+from _runner import default_ranks, emit, launch, peak_memory_mb
 
 
 def run_one(case_name: str, fidelity: str, overrides: dict) -> dict:
@@ -43,7 +40,7 @@ def run_one(case_name: str, fidelity: str, overrides: dict) -> dict:
     rows = compare(case, result.shape, scene.geometry.length) if result.completed else []
     errors = [abs(c - e) / e for _, e, _, c in rows]  # against the classical formula
     errors_reference = [abs(c - r) / r for _, _, r, c in rows]
-    memory = MPI.COMM_WORLD.allreduce(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, op=MPI.SUM) / 1024
+    memory = peak_memory_mb()
     its = [s["newton_iterations"] for s in result.steps[1:]]
     return {"case": case_name, "fidelity": fidelity, "overrides": overrides, "status": result.status,
             "dofs": result.dofs, "steps": len(its), "newton": sum(its), "wall_s": wall, "memory_mb": memory,
@@ -62,11 +59,7 @@ def main() -> None:
     parser.add_argument("--json", help="also write the rows to this file")
     args = parser.parse_args()
     if args.one:
-        row = run_one(args.one[0], args.one[1], json.loads(args.one[2]))
-        from mpi4py import MPI
-
-        if MPI.COMM_WORLD.rank == 0:
-            print("ROW " + json.dumps(row), flush=True)
+        emit(run_one(args.one[0], args.one[1], json.loads(args.one[2])))
         return
 
     from lcfilm.validation import cases
@@ -84,23 +77,17 @@ def main() -> None:
     else:
         runs = [(name, fidelity, {}) for name in names for fidelity in args.fidelities]
 
-    launcher = []
-    ranks = int(os.environ.get("LCFILM_BENCH_RANKS", "1"))
-    if ranks > 1:
-        launcher = [shutil.which("mpirun") or "mpirun", "--allow-run-as-root", "-n", str(ranks)]
+    ranks = default_ranks()
     header = (f"{'case':<16} {'fidelity':<9} {'model':<22} {'DOFs':>7} {'steps':>5} {'Newton':>6} {'it/step':>7} "
               f"{'wall s':>7} {'MB':>6} {'turns':>7} {'err class %':>11} {'err ref %':>9}")
     print(header)
     print("-" * len(header))
     rows = []
     for name, fidelity, overrides in runs:
-        command = launcher + [sys.executable, __file__, "--one", name, fidelity, json.dumps(overrides)]
-        out = subprocess.run(command, capture_output=True, text=True)
-        line = next((x for x in out.stdout.splitlines() if x.startswith("ROW ")), None)
-        if line is None:
-            print(f"{name:<16} {fidelity:<9} crashed: {out.stderr.strip().splitlines()[-1:]}")
+        row, error = launch(__file__, [name, fidelity, json.dumps(overrides)], ranks)
+        if row is None:
+            print(f"{name:<16} {fidelity:<9} crashed: {error}")
             continue
-        row = json.loads(line[4:])
         settings = {**overrides.get("model", {}), **overrides.get("solver", {})}
         model = ",".join(f"{k[:6]}={v}" for k, v in settings.items() if k not in ("size_across", "min_step")) or "level"
         if row["status"] != "completed":

@@ -137,3 +137,42 @@ def _svk_ply_state(lx, lam_y, E, nu, ex, ey, ez, wide: bool):
         Sxx = E * (Exx - ex)
         Syy = 0.0
     return np.sqrt(1.0 + 2.0 * Ezz), Sxx, Syy
+
+
+def axial_modulus(E_parallel: float, E_perpendicular: float, G_parallel: float, nu_parallel: float,
+                  tilt_deg: float) -> float:
+    """Young's modulus along x of a transversely isotropic ply whose director is tilted by θ in x–z."""
+    c, s = math.cos(math.radians(tilt_deg)), math.sin(math.radians(tilt_deg))
+    coupling = 1.0 / G_parallel - 2.0 * nu_parallel / E_parallel
+    compliance = c**4 / E_parallel + s**4 / E_perpendicular + coupling * c**2 * s**2
+    return 1.0 / compliance
+
+
+def layered_strip_turns(scene, temperature: float, samples: int = 201) -> float:
+    """Beam-theory estimate of the turns of a layered strip along x (plies with x–z tilts).
+
+    Each ply carries its axial modulus E_x(θ) and free strain ε_x = ε∥ cos²θ + ε⊥ sin²θ at ``temperature``;
+    the local curvature is the laminate curvature at the local thickness and ply fractions, integrated
+    along the strip. Exact in the small-strain limit for equal moduli; it ignores the tilted plies'
+    shear coupling and the plate's transverse stresses otherwise, so it is an estimate to compare with.
+    """
+    geometry = scene.geometry
+    x = np.linspace(0.0, geometry.length, samples)
+    h = geometry.thickness.evaluate(x, np.zeros_like(x))
+    curvature = np.empty_like(x)
+    for k, thickness in enumerate(h):
+        fractions = scene.ply_fractions_at(float(thickness))
+        edges = np.concatenate([[0.0], np.cumsum(fractions)])
+        zeta = np.linspace(0.0, 1.0, 1201)
+        index = np.minimum(np.searchsorted(edges[1:], zeta, side="right"), len(fractions) - 1)
+        moduli, strains = [], []
+        for i, ply in enumerate(scene.plies):
+            material = scene.ply_material(i)
+            E1, E2 = material.moduli(temperature)
+            par, perp = material.strains(temperature)
+            c2 = math.cos(math.radians(ply.tilt)) ** 2
+            moduli.append(axial_modulus(E1, E2, material.shear_modulus(E1, E2), material.nu_parallel, ply.tilt))
+            strains.append(par * c2 + perp * (1.0 - c2))
+        curvature[k] = -laminate_curvature(zeta, np.array(moduli)[index], np.array(strains)[index], float(thickness))
+    trap = np.trapezoid if hasattr(np, "trapezoid") else np.trapz
+    return float(trap(curvature, x) / (2.0 * math.pi))

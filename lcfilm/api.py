@@ -10,7 +10,7 @@ from pathlib import Path
 from mpi4py import MPI
 
 from . import fidelity
-from .continuation import ArcLengthContinuation, StepOutcome, TemperatureStepper
+from .continuation import ArcLengthContinuation, AutoContinuation, StepOutcome, TemperatureStepper
 from .forms import FilmProblem
 from .mesh import MeshSpec, build_mesh
 from .metrics import Centerline, CenterlineShape, centerline_self_contact
@@ -36,6 +36,7 @@ class Result:
     shape: CenterlineShape | None = None  # final centerline
     shapes: list[CenterlineShape] = field(default_factory=list)  # one per converged step
     self_intersection: float | None = None  # first temperature at which the film passes through itself
+    time_split: dict = field(default_factory=dict)  # residual / Jacobian assembly and linear solves, s
 
     @property
     def completed(self) -> bool:
@@ -49,7 +50,8 @@ class Result:
         return {"name": self.scene.name, "status": self.status, "message": self.message, "versions": versions(),
                 "ranks": MPI.COMM_WORLD.size if self.problem is None else self.problem.comm.size,
                 "dofs": self.dofs, "wall_time_s": self.wall_time_s, "model": self.discretisation,
-                "self_intersection": self.self_intersection, "steps": self.steps, "final": self.final}
+                "self_intersection": self.self_intersection, "time_split": self.time_split, "steps": self.steps,
+                "final": self.final}
 
 
 def mesh_spec(scene: Scene, disc: fidelity.Discretisation) -> MeshSpec:
@@ -76,10 +78,13 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     film = build_mesh(mesh_spec(scene, disc), comm)
     problem = FilmProblem(scene, film, disc)
     solver = NewtonSolver(problem, scene.solver, petsc_options)
-    if scene.solver.method == "arc-length":
-        stepper = ArcLengthContinuation(problem, solver, scene.solver)
+    settings = scene.solver
+    if settings.method == "arc-length":
+        stepper = ArcLengthContinuation(problem, solver, settings)
+    elif settings.method == "steps":
+        stepper = TemperatureStepper(problem, solver, settings)
     else:
-        stepper = TemperatureStepper(problem, solver, scene.solver)
+        stepper = AutoContinuation(problem, solver, settings)
     start, end = scene.output.centerline or scene.geometry.default_centerline()
     centerline = Centerline(film.mesh, scene.geometry.thickness, start, end, scene.output.centerline_points)
     writer = ResultsWriter(out, comm, problem, scene.output.vtk) if out is not None else None
@@ -116,6 +121,7 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
         raise
     finally:
         result.wall_time_s = time.perf_counter() - tick
+        result.time_split = solver.time_split()
         if writer is not None:
             last = result.steps[-1]["step"] if result.steps else -1
             if last % scene.output.every != 0 and result.shape is not None:

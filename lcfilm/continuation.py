@@ -49,6 +49,8 @@ class ContinuationResult:
     completed: bool
     message: str
     steps: list[StepOutcome] = field(default_factory=list)
+    # The last converged step as (Δu array, ΔT): where a stalled stepping run hands over to arc-length.
+    secant: tuple[np.ndarray, float] | None = None
 
 
 def adapt(size: float, iterations: int, target: int, smallest: float, largest: float) -> float:
@@ -69,13 +71,16 @@ def _finite(problem: FilmProblem) -> bool:
 class TemperatureStepper:
     """Drive ``problem`` from its current temperature to ``end`` in adaptive steps."""
 
-    def __init__(self, problem: FilmProblem, solver: NewtonSolver, settings: SolverSettings):
+    def __init__(self, problem: FilmProblem, solver: NewtonSolver, settings: SolverSettings,
+                 min_step: float | None = None):
         self.problem = problem
         self.solver = solver
         self.settings = settings
+        self.min_step = settings.min_step if min_step is None else min_step
 
     def run(self, end: float, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:
         problem, settings = self.problem, self.settings
+        min_step = self.min_step
         start = problem.temperature
         direction = 1.0 if end >= start else -1.0
         step = settings.initial_step
@@ -98,6 +103,7 @@ class TemperatureStepper:
             elapsed = time.perf_counter() - tick
             ok = report.converged and _finite(problem)
             if ok:
+                result.secant = (problem.u.x.array - converged_u, target - converged_T)
                 converged_T = target
                 converged_u[:] = problem.u.x.array
                 outcome = StepOutcome(temperature=target, newton_iterations=report.iterations, step=this_step,
@@ -107,7 +113,7 @@ class TemperatureStepper:
                             report.iterations, elapsed)
                 if on_step is not None:
                     on_step(outcome)
-                step = adapt(this_step, report.iterations, settings.target_iterations, settings.min_step,
+                step = adapt(this_step, report.iterations, settings.target_iterations, min_step,
                              settings.max_step)
                 continue
             problem.u.x.array[:] = converged_u
@@ -116,10 +122,10 @@ class TemperatureStepper:
             step = this_step * CUT_BACK
             logger.warning("step to T = %.6g °C failed (SNES reason %d after %d iterations); cutting back to %.3g K",
                            target, report.reason, report.iterations, step)
-            if step < settings.min_step:
+            if step < min_step:
                 result.completed = False
                 result.message = (f"Newton did not converge beyond T = {converged_T:.6g} °C: the temperature step "
-                                  f"fell below solver.min_step = {settings.min_step:g} K (last attempt: T = "
+                                  f"fell below {min_step:g} K (last attempt: T = "
                                   f"{target:.6g} °C, SNES reason {report.reason})")
                 return result
         result.message = f"reached T = {converged_T:.6g} °C in {len(result.steps)} steps"
@@ -159,7 +165,10 @@ class ArcLengthContinuation:
         vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         _compat.set_bc(vec, self.problem.bcs, None, 0.0)
 
-    def run(self, end: float, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:
+    def run(self, end: float, on_step: Callable[[StepOutcome], None] | None = None,
+            secant: tuple[np.ndarray, float] | None = None) -> ContinuationResult:
+        """Continue to ``end``. ``secant`` (Δu array, ΔT) of a step that led to the current state sets the
+        first direction, scale and length (a hand-over from temperature steps that stalled)."""
         problem, settings, solver = self.problem, self.settings, self.solver
         start = problem.temperature
         direction = 1.0 if end >= start else -1.0
@@ -181,6 +190,17 @@ class ArcLengthContinuation:
         ds = settings.initial_step / theta
         ds_min = settings.min_step / theta
         ds_max = math.sqrt(2.0) * settings.max_step / theta
+        if secant is not None and secant[1] != 0.0:
+            # Equal weight to u and T along the secant, as along the first tangent below.
+            du, dT_last = secant
+            with self.t_u.localForm() as local:
+                local.array[:] = du  # owned and ghost values, the layout of the Function's array
+            du_norm = self.t_u.norm()
+            scale_u = theta * max(du_norm, 1e-300) / abs(dT_last)
+            length = math.sqrt(du_norm**2 / scale_u**2 + dT_last**2 / theta**2)
+            self.t_u.scale(1.0 / length)
+            t_T = dT_last / length
+            ds = min(length, ds_max)
         while True:
             if abs(end - converged_T) <= 1e-12 * max(1.0, abs(end)):
                 break
@@ -202,7 +222,8 @@ class ArcLengthContinuation:
                 x_new.axpy(-1.0, self.u_n)  # secant u part
                 dT = T_new - converged_T
                 step_norm = math.sqrt(x_new.dot(x_new) / scale_u**2 + dT**2 / theta**2)
-                first = result.steps == []  # its constraint fixes ΔT alone: nothing to compare with
+                # The first step's constraint fixes ΔT alone: nothing to compare with.
+                first = result.steps == [] and secant is None
                 if not first and T_new != end and step_norm > MAX_STRETCH * ds:
                     # The corrector wandered far off the predicted arc (jumped to another branch): retry
                     # with a shorter arc instead of skipping part of the path.
@@ -241,6 +262,13 @@ class ArcLengthContinuation:
 
     def _corrector(self, x, ksp, T_n: float, t_T: float, scale_u, theta: float, ds: float):
         """Bordered Newton from (u_n, T_n); returns (converged, iterations, T, displacement scale)."""
+        tick = time.perf_counter()
+        try:
+            return self._bordered_newton(x, ksp, T_n, t_T, scale_u, theta, ds)
+        finally:
+            self.solver.timings["newton"] += time.perf_counter() - tick
+
+    def _bordered_newton(self, x, ksp, T_n: float, t_T: float, scale_u, theta: float, ds: float):
         problem, solver, settings = self.problem, self.solver, self.settings
         self.u_n.copy(x)
         solver.begin_step(T_n)
@@ -279,3 +307,34 @@ class ArcLengthContinuation:
                 reference = max(self.b_T.norm() * abs(dT), 1e-300)
             solver._to_function(x)
         return False, settings.max_iterations, T, scale_u
+
+
+class AutoContinuation:
+    """Temperature steps while they work, arc-length continuation from where they stall.
+
+    Measured on the tapered three-ply roll (fast, 19 → 100 °C, the same 3.7473 turns): steps took 5
+    steps / 20 s, arc-length 24 steps / 136 s; on a snap-through only arc-length passes the limit
+    point. So steps go first, and when a step falls below ``switch_step`` the arc-length continuation
+    takes over from the last converged state along the last step's secant, which it can follow round
+    a turning point (a pure temperature step cannot).
+    """
+
+    def __init__(self, problem: FilmProblem, solver: NewtonSolver, settings: SolverSettings):
+        self.stepper = TemperatureStepper(problem, solver, settings,
+                                          min_step=max(settings.min_step, settings.switch_step))
+        self.arc_length = ArcLengthContinuation(problem, solver, settings)
+        self.problem = problem
+
+    def run(self, end: float, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:
+        first = self.stepper.run(end, on_step)
+        if first.completed:
+            return first
+        logger.info("temperature steps stalled at T = %.6g °C; continuing by arc length",
+                    self.problem.temperature)
+        second = self.arc_length.run(end, on_step, secant=first.secant)
+        second.steps = first.steps + second.steps
+        if second.completed:
+            second.message = (f"reached T = {self.problem.temperature:.6g} °C in {len(second.steps)} steps "
+                              f"({len(first.steps)} temperature steps, then arc length from "
+                              f"T = {first.steps[-1].temperature if first.steps else float('nan'):.6g} °C)")
+        return second

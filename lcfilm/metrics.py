@@ -132,3 +132,10 @@ def centerline_self_contact(shape: CenterlineShape, thickness: np.ndarray) -> bo
     distance = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
     touching = distance < 0.5 * (thickness[:, None] + thickness[None, :])
     return bool(np.any(apart & touching))
+
+
+def windowed_curvature(shape: CenterlineShape, s: np.ndarray, window: float) -> np.ndarray:
+    """(θ(s + w) − θ(s − w)) / 2w: mean curvature over a window, insensitive to the kinks of C0 elements."""
+    s_mid = 0.5 * (shape.s[1:] + shape.s[:-1])
+    theta = shape.tangent_angle[: len(s_mid)]
+    return (np.interp(s + window, s_mid, theta) - np.interp(s - window, s_mid, theta)) / (2 * window)

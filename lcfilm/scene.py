@@ -449,9 +449,12 @@ class Model:
 
 @dataclass(frozen=True)
 class Solver:
-    method: str = "steps"
+    # auto: temperature steps, handing over to arc-length continuation where the steps stall (a limit
+    # point); steps: temperature steps only; arc-length: arc-length continuation throughout.
+    method: str = "auto"
     initial_step: float = 10.0  # K
     min_step: float = 1e-3
+    switch_step: float = 0.1  # auto: temperature step (K) below which arc-length takes over
     max_step: float = 30.0
     max_iterations: int = 30
     target_iterations: int = 10
@@ -461,9 +464,9 @@ class Solver:
     petsc_options: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self):
-        _require(self.method in ("steps", "arc-length"), "solver.method",
-                 f"expected 'steps' or 'arc-length', got {self.method!r}")
-        for name in ("initial_step", "min_step", "max_step", "rtol", "atol"):
+        _require(self.method in ("auto", "steps", "arc-length"), "solver.method",
+                 f"expected 'auto', 'steps' or 'arc-length', got {self.method!r}")
+        for name in ("initial_step", "min_step", "max_step", "switch_step", "rtol", "atol"):
             _positive(getattr(self, name), f"solver.{name}")
         _require(self.min_step <= self.initial_step <= self.max_step, "solver.initial_step",
                  "expected min_step <= initial_step <= max_step")
@@ -509,7 +512,7 @@ class Scene:
             breakpoints = sorted({h for p in self.layers for h in p.thickness_breakpoints}) or [1.0]
             for h in breakpoints:
                 total = sum(p.fraction_at(h) for p in self.layers)
-                where = f" at thickness {h:g} mm" if len(breakpoints) > 1 or self.layers[0].thickness_breakpoints else ""
+                where = f" at thickness {h:g} mm" if self.varying_ply_fractions else ""
                 _require(abs(total - 1.0) < 1e-9, "layers", f"expected ply fractions summing to 1{where}, "
                          f"got {total:.12g}")
         else:
@@ -696,9 +699,10 @@ def _model(data: dict) -> Model:
 
 def _solver(data: dict) -> Solver:
     p = "solver"
-    _check_keys(data, {"method", "initial_step", "min_step", "max_step", "max_iterations", "target_iterations",
-                       "rtol", "atol", "stress_predictor", "petsc_options"}, p)
+    _check_keys(data, {"method", "initial_step", "min_step", "max_step", "switch_step", "max_iterations",
+                       "target_iterations", "rtol", "atol", "stress_predictor", "petsc_options"}, p)
     kwargs = _scalars(data, {"method": str, "initial_step": float, "min_step": float, "max_step": float,
+                             "switch_step": float,
                              "max_iterations": int, "target_iterations": int, "rtol": float, "atol": float,
                              "stress_predictor": str}, p)
     if "petsc_options" in data:

@@ -12,10 +12,12 @@ Any PETSc option can be passed on (scene ``[solver.petsc_options]`` or
 from __future__ import annotations
 
 import logging
+import time
 from dataclasses import dataclass
 
 import dolfinx.fem
 import dolfinx.fem.petsc
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from . import _compat
@@ -54,6 +56,9 @@ class NewtonSolver:
         self.x = dolfinx.fem.petsc.create_vector(self.residual)
         self.x_last = dolfinx.fem.petsc.create_vector(self.residual)
         self._first_jacobian = True
+        # Where the time goes (s, this rank): residual and Jacobian assembly, and all Newton work
+        # (the rest of which is the linear solves: MUMPS factorisation and triangular solves).
+        self.timings = {"residual": 0.0, "jacobian": 0.0, "newton": 0.0}
 
         prefix = f"lcfilm_{id(self)}_"
         options = PETSc.Options()
@@ -97,6 +102,7 @@ class NewtonSolver:
         self.problem.u.x.scatter_forward()
 
     def _assemble_residual(self, snes, x: PETSc.Vec, b: PETSc.Vec) -> None:
+        tick = time.perf_counter()
         self._to_function(x)
         with b.localForm() as b_local:
             b_local.set(0.0)
@@ -104,8 +110,10 @@ class NewtonSolver:
         _compat.apply_lifting(b, self.jacobian, self.problem.bcs, x, -1.0)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         _compat.set_bc(b, self.problem.bcs, x, -1.0)
+        self.timings["residual"] += time.perf_counter() - tick
 
     def _assemble_jacobian(self, snes, x: PETSc.Vec, A: PETSc.Mat, P: PETSc.Mat) -> None:
+        tick = time.perf_counter()
         self._to_function(x)
         problem = self.problem
         base = _compat.petsc_vec(problem.u_base)
@@ -124,6 +132,7 @@ class NewtonSolver:
         A.zeroEntries()
         dolfinx.fem.petsc.assemble_matrix(A, self.jacobian, bcs=problem.bcs)
         A.assemble()
+        self.timings["jacobian"] += time.perf_counter() - tick
 
     # ------------------------------------------------------------------ solve
     def solve(self, start_temperature: float) -> SolveReport:
@@ -135,7 +144,9 @@ class NewtonSolver:
         problem = self.problem
         _compat.petsc_vec(problem.u).copy(self.x)
         self.begin_step(start_temperature)
+        tick = time.perf_counter()
         self.snes.solve(None, self.x)
+        self.timings["newton"] += time.perf_counter() - tick
         reason = self.snes.getConvergedReason()
         iterations = self.snes.getIterationNumber()
         norm = self.snes.getFunctionNorm()
@@ -152,6 +163,13 @@ class NewtonSolver:
         if self.mixed:
             problem.set_stress_temperature(start_temperature)
         self._first_jacobian = True
+
+    def time_split(self) -> dict:
+        """Seconds (slowest rank) in residual and Jacobian assembly and in the linear solves."""
+        comm = self.problem.comm
+        t = {k: comm.allreduce(v, op=MPI.MAX) for k, v in self.timings.items()}
+        return {"residual_assembly_s": t["residual"], "jacobian_assembly_s": t["jacobian"],
+                "linear_solves_s": max(t["newton"] - t["residual"] - t["jacobian"], 0.0)}
 
     def destroy(self) -> None:
         self.snes.destroy()

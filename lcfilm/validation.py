@@ -22,7 +22,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .analytical import finite_strain_laminate_curvature, splay_curvature, timoshenko_curvature
-from .metrics import CenterlineShape
+from .metrics import CenterlineShape, windowed_curvature
 from .scene import Director, Geometry, Material, Model, Ply, Scene, Solver, Temperature, Thickness
 
 STATIONS = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8)  # fractions of the length: past the clamp's boundary layer
@@ -38,13 +38,6 @@ class Case:
     expected_radius: Callable[[np.ndarray], np.ndarray]  # classical (small-strain) r_c at reference arc lengths s
     description: str
     finite_strain_radius: Callable[[np.ndarray], np.ndarray] | None = None  # the model's own large-strain r_c
-
-
-def windowed_curvature(shape: CenterlineShape, s: np.ndarray, window: float) -> np.ndarray:
-    """(θ(s + w) − θ(s − w)) / 2w: mean curvature over a window, insensitive to the kinks of C0 elements."""
-    s_mid = 0.5 * (shape.s[1:] + shape.s[:-1])
-    theta = shape.tangent_angle[: len(s_mid)]
-    return (np.interp(s + window, s_mid, theta) - np.interp(s - window, s_mid, theta)) / (2 * window)
 
 
 def _strip(name: str, thickness: Thickness, plies: tuple[Ply, ...], material: Material, end: float,

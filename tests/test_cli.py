@@ -142,3 +142,24 @@ def test_validate_prints_a_table_and_passes():
     assert result.returncode == 0, result.stdout + result.stderr
     assert "bilayer-unequal" in result.stdout and "max |error|" in result.stdout and "ok" in result.stdout
     assert run_cli("validate", "--case", "nonsense").returncode == 1
+
+
+@pytest.mark.mpi
+def test_proboscis_scene_under_mpirun_gives_the_serial_answer(tmp_path):
+    """Tabulated ply fractions, moduli and strains and the curvature field, shortened to 19 → 45 °C."""
+    text = (ROOT / "demos" / "proboscis_roll.toml").read_text()
+    text = text.replace('"proboscis/', f'"{ROOT / "demos" / "proboscis"}/').replace("end = 100.0", "end = 45.0")
+    text = text.replace('fidelity = "balanced"', 'fidelity = "fast"')
+    path = tmp_path / "proboscis.toml"
+    path.write_text(text)
+    serial, parallel = tmp_path / "serial", tmp_path / "parallel"
+    assert run_cli("run", str(path), "--out", str(serial)).returncode == 0
+    result = run_cli("run", str(path), "--out", str(parallel), mpi=2)
+    assert result.returncode == 0, result.stderr
+    a, b = (json.loads((d / "summary.json").read_text()) for d in (serial, parallel))
+    assert a["final"]["turns"] > 0.3
+    assert b["final"]["turns"] == pytest.approx(a["final"]["turns"], rel=1e-6)
+    meshio = pytest.importorskip("meshio")
+    curvature = [np.sort(meshio.read(sorted((d / "frames").glob("*.vtu"))[-1]).cell_data["curvature"][0])
+                 for d in (serial, parallel)]
+    assert curvature[1] == pytest.approx(curvature[0], rel=1e-6, abs=1e-9)

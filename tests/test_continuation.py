@@ -58,7 +58,7 @@ def midspan_rise(result) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def paths():
-    return {method: solve(snap_scene(method), keep_shapes=True) for method in ("steps", "arc-length")}
+    return {method: solve(snap_scene(method), keep_shapes=True) for method in ("steps", "arc-length", "auto")}
 
 
 def test_stepping_stops_at_the_limit_point(paths):
@@ -94,3 +94,31 @@ def test_both_agree_away_from_the_turn(paths):
     for T, rise in zip([s["temperature"] for s in steps.steps], rise_steps):
         if 40.0 < T < temps_arc[top] - 5.0:
             assert np.interp(T, temps_arc[:top + 1], rise_arc[:top + 1]) == pytest.approx(rise, abs=2e-3)
+
+
+def test_auto_steps_up_to_the_limit_point_then_turns_by_arc_length(paths):
+    """The default: temperature steps while they converge, arc length from where they stall."""
+    auto, arc = paths["auto"], paths["arc-length"]
+    assert auto.completed, auto.message
+    temps = np.array([s["temperature"] for s in auto.steps])
+    top = int(np.flatnonzero(np.diff(temps) < 0)[0])  # the first turning point
+    assert temps[top] == pytest.approx(max(s["temperature"] for s in arc.steps), abs=0.5)
+    assert temps[top] - temps[top:].min() > 10.0
+    # Past the hand-over it follows the same unstable branch as arc-length from the start, down to 60 °C.
+    # Below, near 50 °C, the branch meets a bifurcation: arc-length from the start stops there, while
+    # the hand-over run (larger steps) crossed it and turned again at 38.96 °C, climbing to 100 °C.
+    bottom = top + int(np.argmin(temps[top:]))  # the second
+    rise_auto, rise_arc = midspan_rise(auto), midspan_rise(arc)
+    temps_arc = np.array([s["temperature"] for s in arc.steps])
+    top_arc = int(np.argmax(temps_arc))
+    falling = slice(top_arc, len(temps_arc))
+    # Near a turning point the rise is a poor function of T: compare T as a function of the rise, which
+    # falls monotonically along this branch (1 K: linear interpolation between the coarser arc-length
+    # points near the next turn is off by 0.4 K).
+    order = np.argsort(rise_arc[falling])
+    compared = 0
+    for T, rise in zip(temps[top + 1: bottom], rise_auto[top + 1: bottom]):
+        if rise_arc[falling].min() < rise < rise_arc[falling].max() and T > 60.0:
+            assert np.interp(rise, rise_arc[falling][order], temps_arc[falling][order]) == pytest.approx(T, abs=1.0)
+            compared += 1
+    assert compared >= 5

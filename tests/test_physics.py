@@ -12,6 +12,7 @@ from mpi4py import MPI
 
 from lcfilm.analytical import splay_curvature, tapered_spiral_rotation
 from lcfilm.api import solve
+from lcfilm.metrics import windowed_curvature
 from lcfilm.scene import Model, Solver, Temperature, Thickness
 from lcfilm.validation import (
     STATIONS,
@@ -19,7 +20,6 @@ from lcfilm.validation import (
     bilayer_scene,
     splay_curvature_of_cells,
     splay_scene,
-    windowed_curvature,
 )
 
 
