@@ -30,8 +30,8 @@
 #   temperature (the seed's Fig. 3.8 trend), next to a laminate-theory
 #   estimate,
 # - plot the turns, r_c and side views of the rolling strip,
-# - find the per-point curvature field in the results for colouring the
-#   deformed film (the seed's Fig. 3.6).
+# - draw the deformed film coloured by its per-point curvature at three
+#   temperatures (the seed's Fig. 3.6) from the results directory.
 #
 # Set `LCFILM_FAST=1` for a quick, coarse run (the test suite does).
 
@@ -139,11 +139,28 @@ if rank0:
     fig.savefig(output / "proboscis_roll.png", dpi=120)
     print(f"wrote {output / 'proboscis_roll.png'}")
 
-# ## The curvature field
+# ## The deformed film, coloured by curvature
 #
 # Every written step in `output/proboscis_roll/film.pvd` (and `film_p2.pvd`)
 # carries `curvature` per cell: the principal curvature of larger
 # magnitude, 1/r_c in 1/mm, positive when bending towards +z, along with
-# `gaussian_curvature`, the director, the ply and the temperature. Open it in
-# ParaView, apply *Warp By Vector* on `displacement` and colour by
-# `curvature` to see the roll tighten towards the thin end.
+# `gaussian_curvature`, the director, the ply and the temperature (open it in
+# ParaView, *Warp By Vector* on `displacement`, colour by `curvature`).
+# `lcfilm.pictures.render` draws chosen steps off-screen with pyvista, on one
+# colour scale; here three temperatures, side by side: the roll tightens
+# towards the thin end.
+
+if rank0:
+    from PIL import Image
+
+    from lcfilm.pictures import render
+
+    pictures = render(output / "proboscis_roll", wanted=[45.0, 70.0, 100.0], field="curvature", size=(900, 700))
+    images = [Image.open(p).convert("RGB") for p in pictures]
+    sequence = Image.new("RGB", (sum(i.width for i in images), max(i.height for i in images)), "white")
+    x = 0
+    for image in images:
+        sequence.paste(image, (x, 0))
+        x += image.width
+    sequence.save(output / "proboscis_roll_sequence.png")
+    print(f"wrote {output / 'proboscis_roll_sequence.png'} from {', '.join(p.name for p in pictures)}")

@@ -92,8 +92,12 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
                     discretisation=disc.describe(), problem=problem)
     logger.info("%s: %d DOFs on %d rank(s), %s", scene.name, result.dofs, comm.size, disc.describe())
 
+    progress = Progress(scene.temperature.start, scene.temperature.end, tick)
+
     def on_step(outcome: StepOutcome | None) -> None:
         index = len(result.steps)
+        if outcome is not None:
+            progress.report(index, outcome)
         shape = centerline.shape(problem.u)
         result.shape = shape
         if keep_shapes:
@@ -130,4 +134,44 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
             writer.write_summary(result.summary())
             writer.close()
         solver.destroy()
+    if out is not None and scene.output.pictures and scene.output.vtk:
+        _pictures(Path(out), scene, comm)
     return result
+
+
+class Progress:
+    """One line per converged step: step, temperature, Newton iterations, arc length, elapsed and an
+    estimate of the time left (from the share of the temperature range covered so far)."""
+
+    def __init__(self, start: float, end: float, tick: float):
+        self.start, self.end, self.tick = start, end, tick
+        self.covered = 0.0
+
+    def report(self, index: int, outcome: StepOutcome) -> None:
+        elapsed = time.perf_counter() - self.tick
+        span = self.end - self.start
+        share = (outcome.temperature - self.start) / span if span else 1.0
+        self.covered = min(1.0, max(self.covered, share))  # paths that turn back cover nothing new
+        left = elapsed * (1.0 - self.covered) / self.covered if self.covered > 0 else float("nan")
+        arc = f"  arc {outcome.arc_length:8.4g}" if outcome.arc_length else ""
+        logger.info("step %3d  T = %8.4f °C  Newton %2d%s  elapsed %s  left ~%s", index, outcome.temperature,
+                    outcome.newton_iterations, arc, _clock(elapsed), _clock(left))
+
+
+def _clock(seconds: float) -> str:
+    if not seconds == seconds:  # NaN
+        return "?"
+    seconds = int(round(seconds))
+    return f"{seconds // 3600:d}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
+
+
+def _pictures(out: Path, scene: Scene, comm: MPI.Comm) -> None:
+    """The scene's pictures, drawn by rank 0 from the written frames; a failure costs no results."""
+    if comm.rank == 0:
+        from .pictures import render
+
+        try:
+            render(out, wanted=list(scene.output.pictures), field=scene.output.picture_field)
+        except Exception as error:  # the solve's results are safe on disk; say why there is no picture
+            logger.warning("no pictures: %s: %s", type(error).__name__, error)
+    comm.barrier()

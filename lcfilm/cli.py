@@ -1,4 +1,4 @@
-"""The ``lcfilm`` command: run, check, validate.
+"""The ``lcfilm`` command: run, check, validate, render, plot.
 
 Exit codes: 0 success, 1 a solve or validation that failed, 2 invalid input.
 Only rank 0 prints; no traceback unless ``--debug``.
@@ -69,6 +69,8 @@ def cmd_run(args) -> int:
 
     scene = _load(args.scene, args.fidelity)
     out = Path(args.out) if args.out else Path("results") / scene.name
+    if args.pictures and not scene.output.pictures:
+        scene = replace(scene, output=replace(scene.output, pictures=("last",)))
     result = solve(scene, out=out, petsc_options=_petsc_options(args.petsc_option))
     final = result.final or {}
     say(f"{scene.name}: {result.status}: {result.message}")
@@ -76,6 +78,43 @@ def cmd_run(args) -> int:
         f"rank(s); final T = {final.get('temperature', float('nan')):.6g} °C, turns {final.get('turns', 0.0):.6g}")
     say(f"  results in {out}")
     return 0 if result.completed else 1
+
+
+def cmd_render(args) -> int:
+    from .pictures import render
+
+    if MPI.COMM_WORLD.rank == 0:
+        width, _, height = args.size.partition("x")
+        paths = render(args.results, wanted=args.at or ["last"], field=args.field, animate=args.animate,
+                       size=(int(width), int(height)))
+        for path in paths:
+            say(f"  wrote {path}")
+    return 0
+
+
+def cmd_plot(args) -> int:
+    from .plots import plot
+
+    if MPI.COMM_WORLD.rank == 0:
+        for path in plot(args.results):
+            say(f"  wrote {path}")
+    return 0
+
+
+def _picture_item(text: str):
+    if text in ("first", "last", "all"):
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a temperature or first/last/all, got {text!r}") from None
+
+
+def _size(text: str) -> str:
+    width, sep, height = text.partition("x")
+    if not (sep and width.isdigit() and height.isdigit() and int(width) >= 64 and int(height) >= 64):
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels (at least 64x64), got {text!r}")
+    return text
 
 
 def cmd_check(args) -> int:
@@ -112,7 +151,24 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--fidelity", choices=FIDELITIES, help="override [model] fidelity")
     run.add_argument("--petsc-option", action="append", metavar="KEY=VALUE",
                      help="PETSc option for the solver, e.g. snes_linesearch_type=bt (repeatable)")
+    run.add_argument("--pictures", action="store_true",
+                     help="write PNGs of the deformed film ([output] pictures, or the last step)")
     run.set_defaults(func=cmd_run)
+
+    from .pictures import FIELDS
+
+    render = sub.add_parser("render", help="pictures of a finished run's deformed film (pyvista, off-screen)")
+    render.add_argument("results", help="results directory")
+    render.add_argument("--at", action="append", type=_picture_item, metavar="T|first|last|all",
+                        help="temperature of a frame to draw (the nearest written one; repeatable; default last)")
+    render.add_argument("--field", choices=list(FIELDS), default="curvature", help="colour by (default curvature)")
+    render.add_argument("--animate", action="store_true", help="also an MP4 (ffmpeg) or GIF of every frame")
+    render.add_argument("--size", type=_size, default="1200x900", help="WIDTHxHEIGHT in pixels")
+    render.set_defaults(func=cmd_render)
+
+    plot = sub.add_parser("plot", help="plots of turns, mean curvature and tip position from summary.json")
+    plot.add_argument("results", help="results directory")
+    plot.set_defaults(func=cmd_plot)
 
     check = sub.add_parser("check", help="validate a scene; print it resolved and the model size")
     check.add_argument("scene")

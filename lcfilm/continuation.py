@@ -109,7 +109,7 @@ class TemperatureStepper:
                 outcome = StepOutcome(temperature=target, newton_iterations=report.iterations, step=this_step,
                                       wall_time_s=elapsed)
                 result.steps.append(outcome)
-                logger.info("T = %.4g °C  step %.3g K  %d Newton iterations  %.1f s", target, this_step,
+                logger.debug("T = %.4g °C  step %.3g K  %d Newton iterations  %.1f s", target, this_step,
                             report.iterations, elapsed)
                 if on_step is not None:
                     on_step(outcome)
@@ -241,7 +241,7 @@ class ArcLengthContinuation:
                 step = StepOutcome(temperature=T_new, newton_iterations=iterations, step=dT, wall_time_s=elapsed,
                                    arc_length=self.arc_length)
                 result.steps.append(step)
-                logger.info("T = %.5g °C  arc length %.4g  %d iterations  %.1f s", T_new, self.arc_length,
+                logger.debug("T = %.5g °C  arc length %.4g  %d iterations  %.1f s", T_new, self.arc_length,
                             iterations, elapsed)
                 if on_step is not None:
                     on_step(step)

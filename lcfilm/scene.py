@@ -484,8 +484,22 @@ class Output:
     centerline: tuple[tuple[float, float], tuple[float, float]] | None = None
     centerline_points: int = 201
     vtk: bool = True
+    # PNGs of the deformed film after the run: frames by temperature (°C, the nearest written one) or
+    # "first" / "last" / "all"; coloured by picture_field.
+    pictures: tuple = ()
+    picture_field: str = "curvature"
 
     def __post_init__(self):
+        from .pictures import FIELDS
+
+        for i, item in enumerate(self.pictures):
+            ok = item in ("first", "last", "all") or (isinstance(item, (int, float)) and not isinstance(item, bool)
+                                                      and math.isfinite(item))
+            _require(ok, f"output.pictures[{i}]", f"expected a temperature or 'first', 'last', 'all', got {item!r}")
+        _require(self.picture_field in FIELDS, "output.picture_field",
+                 f"expected one of {', '.join(FIELDS)}, got {self.picture_field!r}")
+        _require(not self.pictures or self.vtk, "output.pictures", "pictures are made from the VTU frames: "
+                 "expected vtk = true")
         _require(isinstance(self.every, int) and self.every >= 1, "output.every",
                  f"expected an integer >= 1, got {self.every!r}")
         _require(isinstance(self.centerline_points, int) and self.centerline_points >= 3,
@@ -714,8 +728,12 @@ def _solver(data: dict) -> Solver:
 
 def _output(data: dict) -> Output:
     p = "output"
-    _check_keys(data, {"every", "centerline", "centerline_points", "vtk"}, p)
-    kwargs = _scalars(data, {"every": int, "centerline_points": int, "vtk": bool}, p)
+    _check_keys(data, {"every", "centerline", "centerline_points", "vtk", "pictures", "picture_field"}, p)
+    kwargs = _scalars(data, {"every": int, "centerline_points": int, "vtk": bool, "picture_field": str}, p)
+    if "pictures" in data:
+        pictures = data["pictures"]
+        _require(isinstance(pictures, list), f"{p}.pictures", "expected a list of temperatures or 'last'")
+        kwargs["pictures"] = tuple(pictures)
     if "centerline" in data:
         line = data["centerline"]
         _require(isinstance(line, list) and len(line) == 2, f"{p}.centerline", "expected [[x0, y0], [x1, y1]]")
