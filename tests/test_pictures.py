@@ -117,3 +117,21 @@ def test_pictures_under_mpirun(tmp_path):
     pictures = list((out / "pictures").glob("*.png"))
     assert len(pictures) == 1
     assert_not_blank(pictures[0])
+
+
+def test_plot_of_a_continuation_run_has_an_arc_length_plot(tmp_path):
+    """A path that turns back in T (values as a snap-through's): plotted against arc length too."""
+    temps = [20.0, 40.0, 60.0, 55.0, 45.0]
+    steps = [{"step": i, "temperature": T, "turns": 0.1 * i, "mean_curvature": 0.01 * i, "tip": [10.0 - i, 0.0, i],
+              "arc_length": 10.0 * i} for i, T in enumerate(temps)]
+    (tmp_path / "summary.json").write_text(json.dumps({"name": "turning", "status": "completed", "steps": steps}))
+    out = run_cli("plot", str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    for name in ("summary_temperature.png", "summary_arc_length.png"):
+        assert picture_statistics(tmp_path / "plots" / name)[0] > 0.05
+
+
+def test_plot_of_a_folder_without_summary_fails_clearly(tmp_path):
+    out = run_cli("plot", str(tmp_path))
+    assert out.returncode == 1
+    assert "summary.json does not exist" in out.stderr
