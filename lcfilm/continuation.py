@@ -306,6 +306,10 @@ class ArcLengthContinuation:
             if reference is None:
                 reference = max(self.b_T.norm() * abs(dT), 1e-300)
             solver._to_function(x)
+            # At the residual's round-off floor: converged when the update is negligible (as SNES's stol).
+            if iteration > 1 and self.a.norm() <= settings.stol * x.norm() and abs(dT) <= settings.stol * theta:
+                problem.set_temperature(T)
+                return True, iteration, T, scale_u
         return False, settings.max_iterations, T, scale_u
 
 

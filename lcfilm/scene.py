@@ -460,13 +460,16 @@ class Solver:
     target_iterations: int = 10
     rtol: float = 1e-8
     atol: float = 1e-10
+    # Converged also when the Newton update is this small relative to the displacement: the residual's
+    # round-off floor can sit above rtol × a small step's first residual (seen with PETSc 3.22).
+    stol: float = 1e-9
     stress_predictor: str = "mixed"  # mixed (MIP Newton) | displacement (plain Newton)
     petsc_options: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self):
         _require(self.method in ("auto", "steps", "arc-length"), "solver.method",
                  f"expected 'auto', 'steps' or 'arc-length', got {self.method!r}")
-        for name in ("initial_step", "min_step", "max_step", "switch_step", "rtol", "atol"):
+        for name in ("initial_step", "min_step", "max_step", "switch_step", "rtol", "atol", "stol"):
             _positive(getattr(self, name), f"solver.{name}")
         _require(self.min_step <= self.initial_step <= self.max_step, "solver.initial_step",
                  "expected min_step <= initial_step <= max_step")
@@ -714,10 +717,11 @@ def _model(data: dict) -> Model:
 def _solver(data: dict) -> Solver:
     p = "solver"
     _check_keys(data, {"method", "initial_step", "min_step", "max_step", "switch_step", "max_iterations",
-                       "target_iterations", "rtol", "atol", "stress_predictor", "petsc_options"}, p)
+                       "target_iterations", "rtol", "atol", "stol", "stress_predictor", "petsc_options"}, p)
     kwargs = _scalars(data, {"method": str, "initial_step": float, "min_step": float, "max_step": float,
                              "switch_step": float,
                              "max_iterations": int, "target_iterations": int, "rtol": float, "atol": float,
+                             "stol": float,
                              "stress_predictor": str}, p)
     if "petsc_options" in data:
         options = data["petsc_options"]

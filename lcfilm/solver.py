@@ -68,7 +68,7 @@ class NewtonSolver:
             "snes_max_it": settings.max_iterations,
             "snes_rtol": settings.rtol,
             "snes_atol": settings.atol,
-            "snes_stol": 0.0,
+            "snes_stol": settings.stol,
             # The mixed Newton's first iterates legitimately raise the residual by orders of magnitude.
             "snes_divergence_tolerance": 1e300,  # off (-1 means "default" from PETSc 3.22 on)
             "snes_max_funcs": 10 * settings.max_iterations + 10,
