@@ -155,3 +155,18 @@ def test_ply_fractions_against_thickness_from_toml_and_csv(write_scene, tmp_path
     bad = text.replace("value = [0.6, 0.7]", "value = [0.6, \"a\"]")
     with pytest.raises(SceneError, match=r"layers\[1\].fraction.value: expected a list of numbers"):
         Scene.from_toml(write_scene(bad))
+
+
+@pytest.mark.parametrize("output, key", [('pictures = ["soon"]', "output.pictures[0]"),
+                                         ('picture_field = "colour"', "output.picture_field"),
+                                         ('pictures = ["last"]\nvtk = false', "output.pictures")])
+def test_bad_pictures_name_the_key(write_scene, output, key):
+    with pytest.raises(SceneError) as info:
+        Scene.from_toml(write_scene(GOOD + f"[output]\n{output}\n"))
+    assert info.value.path == key
+
+
+def test_solver_method_defaults_to_auto_and_is_checked(write_scene):
+    assert Scene.from_toml(write_scene(GOOD)).solver.method == "auto"
+    with pytest.raises(SceneError, match="solver.method: expected 'auto', 'steps' or 'arc-length'"):
+        Scene.from_toml(write_scene(GOOD + '[solver]\nmethod = "riks"\n'))
