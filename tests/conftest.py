@@ -36,6 +36,40 @@ def mpirun(ranks: int) -> list[str]:
     return [launcher, "--allow-run-as-root", "--oversubscribe", "-n", str(ranks)]
 
 
+SMALL_BILAYER = """
+name = "{name}"
+[geometry]
+shape = "rectangle"
+length = 10.0
+width = 2.0
+thickness = {{ kind = "linear", start = 0.05, end = 0.03, from = [0, 0], to = [10, 0] }}
+[[layers]]
+fraction = 0.5
+tilt = 90.0
+[[layers]]
+fraction = 0.5
+tilt = 0.0
+[material]
+E_parallel = 1000.0
+E_perpendicular = 1000.0
+[temperature]
+start = 20.0
+end = 50.0
+[model]
+size = 0.5
+size_across = 1.0
+cells_through_thickness = 1
+{model}
+[output]
+{output}
+"""
+
+
+def small_bilayer(name: str, model: str = "", output: str = "") -> str:
+    """A tapered bilayer strip that solves in seconds (scene-file text); extra [model]/[output] lines."""
+    return SMALL_BILAYER.format(name=name, model=model, output=output)
+
+
 @pytest.fixture
 def write_scene(tmp_path):
     """Write a TOML text to a scene file in tmp_path and return its path."""

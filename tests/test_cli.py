@@ -5,34 +5,9 @@ import json
 
 import numpy as np
 import pytest
-from conftest import ROOT, run_cli
+from conftest import ROOT, run_cli, small_bilayer
 
-SCENE = """
-name = "cli-bilayer"
-[geometry]
-shape = "rectangle"
-length = 10.0
-width = 2.0
-thickness = { kind = "linear", start = 0.05, end = 0.03, from = [0, 0], to = [10, 0] }
-[[layers]]
-fraction = 0.5
-tilt = 90.0
-[[layers]]
-fraction = 0.5
-tilt = 0.0
-[material]
-E_parallel = 1000.0
-E_perpendicular = 1000.0
-[temperature]
-start = 20.0
-end = 50.0
-[model]
-size = 0.5
-size_across = 1.0
-cells_through_thickness = 1
-[output]
-every = 2
-"""
+SCENE = small_bilayer("cli-bilayer", output="every = 2")
 
 
 def test_run_writes_the_results_directory(write_scene, tmp_path):

@@ -6,32 +6,9 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import run_cli
+from conftest import run_cli, small_bilayer
 
-SCENE = """
-name = "pictures"
-[geometry]
-shape = "rectangle"
-length = 10.0
-width = 2.0
-thickness = { kind = "linear", start = 0.05, end = 0.03, from = [0, 0], to = [10, 0] }
-[[layers]]
-fraction = 0.5
-tilt = 90.0
-[[layers]]
-fraction = 0.5
-tilt = 0.0
-[temperature]
-start = 20.0
-end = 60.0
-[model]
-size = 0.5
-size_across = 1.0
-cells_through_thickness = 1
-degree = 2
-[output]
-pictures = [40.0, "last"]
-"""
+SCENE = small_bilayer("pictures", model="degree = 2", output='pictures = [40.0, "last"]')
 
 
 def picture_statistics(path):
@@ -110,7 +87,7 @@ def test_plot_writes_the_summary_plots(results):
 @pytest.mark.mpi
 def test_pictures_under_mpirun(tmp_path):
     scene = tmp_path / "scene.toml"
-    scene.write_text(SCENE.replace('pictures = [40.0, "last"]', ""))
+    scene.write_text(small_bilayer("pictures", model="degree = 2"))
     out = tmp_path / "results"
     result = run_cli("run", str(scene), "--out", str(out), "--pictures", mpi=2)
     assert result.returncode == 0, result.stderr
