@@ -126,12 +126,15 @@ class _Scene:
 
     deformed: object
     outline: object
-    scalars: str | None
+    scalars: str
     title: str
-    limits: tuple[float, float] | None
+
+    def values(self) -> np.ndarray:
+        data = self.deformed.cell_data.get(self.scalars)
+        return np.asarray(data if data is not None else self.deformed.point_data[self.scalars])
 
 
-def _prepare(pv, frame: Frame, field: str, limits=None) -> _Scene:
+def _prepare(pv, frame: Frame, field: str) -> _Scene:
     if field not in FIELDS:
         raise ValueError(f"field: expected one of {', '.join(FIELDS)}, got {field!r}")
     name, title = FIELDS[field]
@@ -148,18 +151,17 @@ def _prepare(pv, frame: Frame, field: str, limits=None) -> _Scene:
                                                            manifold_edges=False, non_manifold_edges=False,
                                                            feature_angle=60.0)
     # Degree-2 cells are drawn curved: their faces subdivided three times.
-    return _Scene(deformed.extract_surface(nonlinear_subdivision=3), outline, name, title, limits)
+    return _Scene(deformed.extract_surface(nonlinear_subdivision=3), outline, name, title)
 
 
-def _draw(pv, scene: _Scene, plotter, temperature: float) -> None:
+def _picture(pv, scene: _Scene, temperature: float, limits, size, path: Path | None = None) -> np.ndarray:
+    """Draw one frame off-screen; save it to ``path`` when given; return the image."""
+    plotter = pv.Plotter(off_screen=True, window_size=list(size))
     plotter.add_mesh(scene.outline, color="grey", line_width=1.5, opacity=0.7)
-    arguments = {"scalars": scene.scalars, "cmap": "viridis", "smooth_shading": False,
-                 "scalar_bar_args": {"title": scene.title, "vertical": True, "fmt": "%.3g",
-                                     "position_x": 0.84, "position_y": 0.15, "height": 0.7, "width": 0.06,
-                                     "title_font_size": 18, "label_font_size": 16}}
-    if scene.limits is not None:
-        arguments["clim"] = scene.limits
-    plotter.add_mesh(scene.deformed, **arguments)
+    plotter.add_mesh(scene.deformed, scalars=scene.scalars, cmap="viridis", smooth_shading=False, clim=limits,
+                     scalar_bar_args={"title": scene.title, "vertical": True, "fmt": "%.3g",
+                                      "position_x": 0.84, "position_y": 0.15, "height": 0.7, "width": 0.06,
+                                      "title_font_size": 18, "label_font_size": 16})
     plotter.add_text(f"T = {temperature:.4g} °C", position="upper_left", font_size=12)
     plotter.set_background("white")
     # Frame the film whatever its shape: an oblique view of everything, zoomed to fit.
@@ -167,22 +169,18 @@ def _draw(pv, scene: _Scene, plotter, temperature: float) -> None:
     plotter.camera.elevation = -10.0
     plotter.reset_camera(bounds=_union_bounds(scene.deformed.bounds, scene.outline.bounds))
     plotter.camera.zoom(0.95)
+    image = np.asarray(plotter.screenshot(str(path) if path is not None else None, return_img=True))
+    plotter.close()
+    return image
 
 
 def _union_bounds(a, b):
     return [min(a[0], b[0]), max(a[1], b[1]), min(a[2], b[2]), max(a[3], b[3]), min(a[4], b[4]), max(a[5], b[5])]
 
 
-def _field_limits(pv, chosen: list[Frame], field: str):
-    """One colour scale for a sequence: the range over its frames (curvature: symmetric-robust)."""
-    values = []
-    for frame in chosen:
-        scene = _prepare(pv, frame, field)
-        data = scene.deformed.cell_data.get(scene.scalars)
-        if data is None:
-            data = scene.deformed.point_data[scene.scalars]
-        values.append(np.asarray(data))
-    data = np.concatenate(values)
+def _field_limits(scenes: list[_Scene], field: str) -> tuple[float, float]:
+    """One colour scale for a sequence: the range over its frames (curvatures: 1st to 99th percentile)."""
+    data = np.concatenate([scene.values() for scene in scenes])
     lo, hi = np.percentile(data, [1, 99]) if field in ("curvature", "gaussian_curvature") else (data.min(),
                                                                                                    data.max())
     return (float(lo), float(hi)) if hi > lo else (float(lo) - 0.5, float(lo) + 0.5)
@@ -197,34 +195,28 @@ def render(results: str | Path, wanted=None, field: str = "curvature", size=(120
     out.mkdir(parents=True, exist_ok=True)
     available = frames(results)
     chosen = select(available, wanted)
-    limits = _field_limits(pv, chosen if not animate else available, field)
-    written = []
     tick = time.perf_counter()
+    # Each frame is read and prepared once, for the colour scale and for its picture(s).
+    scenes = {frame.index: _prepare(pv, frame, field) for frame in (available if animate else chosen)}
+    limits = _field_limits(list(scenes.values()), field)
+    written = []
     for frame in chosen:
-        plotter = pv.Plotter(off_screen=True, window_size=list(size))
-        _draw(pv, _prepare(pv, frame, field, limits), plotter, frame.temperature)
         path = out / f"film_{field}_{frame.index:04d}.png"
-        plotter.screenshot(str(path))
-        plotter.close()
+        _picture(pv, scenes[frame.index], frame.temperature, limits, size, path)
         written.append(path)
     logger.info("rendered %d picture(s) in %.1f s: %s", len(written), time.perf_counter() - tick,
                 ", ".join(p.name for p in written))
     if animate:
-        written.append(_animate(pv, available, field, limits, size, out))
+        images = [_picture(pv, scenes[f.index], f.temperature, limits, size) for f in available]
+        written.append(_animate(images, field, out))
     return written
 
 
-def _animate(pv, available: list[Frame], field: str, limits, size, out: Path) -> Path:
-    """An MP4 where ffmpeg is installed, else a GIF (Pillow), of every written frame."""
+def _animate(images: list[np.ndarray], field: str, out: Path) -> Path:
+    """An MP4 where ffmpeg is installed, else a GIF (Pillow), of the frames' images."""
     from PIL import Image
 
     tick = time.perf_counter()
-    images = []
-    for frame in available:
-        plotter = pv.Plotter(off_screen=True, window_size=list(size))
-        _draw(pv, _prepare(pv, frame, field, limits), plotter, frame.temperature)
-        images.append(np.asarray(plotter.screenshot(return_img=True)))
-        plotter.close()
     ffmpeg = shutil.which("ffmpeg")
     if ffmpeg:
         path = out / f"film_{field}.mp4"
