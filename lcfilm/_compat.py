@@ -25,12 +25,13 @@ def vector_space(mesh, family: str, degree: int):
     return dolfinx.fem.VectorFunctionSpace(mesh, (family, degree))
 
 
-def tensor_space(mesh, family: str, degree: int):
-    """3x3 tensor-valued space (used for the DG0 director tensor n⊗n)."""
+def tensor_space(mesh, family: str, degree: int, shape: tuple[int, int] | None = None):
+    """Tensor-valued space, gdim × gdim unless ``shape`` (the director tensor n⊗n is 3×3 on any mesh)."""
     gdim = mesh.geometry.dim
+    shape = shape or (gdim, gdim)
     if NEW_API:
-        return dolfinx.fem.functionspace(mesh, (family, degree, (gdim, gdim)))
-    return dolfinx.fem.TensorFunctionSpace(mesh, (family, degree))
+        return dolfinx.fem.functionspace(mesh, (family, degree, shape))
+    return dolfinx.fem.TensorFunctionSpace(mesh, (family, degree), shape=shape)
 
 
 def scalar_space(mesh, family: str, degree: int):
@@ -79,15 +80,17 @@ def set_bc(b, bcs, x0, scale: float) -> None:
 
 
 def create_mesh(comm, cells, x, cell: str):
-    """Distributed mesh of degree-1 ``cell``s (dolfinx vertex ordering) from rank-0 arrays."""
+    """Distributed mesh of degree-1 ``cell``s (dolfinx vertex ordering) from rank-0 arrays; the geometric
+    dimension is the number of columns of ``x`` (3, or 2 for the section's quadrilaterals)."""
     import dolfinx.mesh
 
+    gdim = x.shape[1]
     if NEW_API:
         import basix.ufl
 
-        domain = ufl.Mesh(basix.ufl.element("Lagrange", cell, 1, shape=(3,)))
+        domain = ufl.Mesh(basix.ufl.element("Lagrange", cell, 1, shape=(gdim,)))
     else:
-        domain = ufl.Mesh(ufl.VectorElement("Lagrange", ufl.Cell(cell), 1))
+        domain = ufl.Mesh(ufl.VectorElement("Lagrange", ufl.Cell(cell, geometric_dimension=gdim), 1))
     return dolfinx.mesh.create_mesh(comm, cells, x, domain)
 
 

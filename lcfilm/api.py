@@ -10,6 +10,7 @@ from pathlib import Path
 from mpi4py import MPI
 
 from . import fidelity
+from .checks import scene_warnings
 from .continuation import ArcLengthContinuation, AutoContinuation, StepOutcome, TemperatureStepper
 from .forms import FilmProblem
 from .mesh import MeshSpec, build_mesh
@@ -37,6 +38,7 @@ class Result:
     shapes: list[CenterlineShape] = field(default_factory=list)  # one per converged step
     self_intersection: float | None = None  # first temperature at which the film passes through itself
     time_split: dict = field(default_factory=dict)  # residual / Jacobian assembly and linear solves, s
+    warnings: list[str] = field(default_factory=list)  # what the model may not answer well (checks.py)
 
     @property
     def completed(self) -> bool:
@@ -50,7 +52,8 @@ class Result:
         return {"name": self.scene.name, "status": self.status, "message": self.message, "versions": versions(),
                 "ranks": MPI.COMM_WORLD.size if self.problem is None else self.problem.comm.size,
                 "dofs": self.dofs, "wall_time_s": self.wall_time_s, "model": self.discretisation,
-                "self_intersection": self.self_intersection, "time_split": self.time_split, "steps": self.steps,
+                "self_intersection": self.self_intersection, "warnings": self.warnings,
+                "time_split": self.time_split, "steps": self.steps,
                 "final": self.final}
 
 
@@ -58,7 +61,8 @@ def mesh_spec(scene: Scene, disc: fidelity.Discretisation) -> MeshSpec:
     nominal = tuple(float(f) for f in scene.ply_fractions_at(scene.geometry.thickness.minimum()))
     return MeshSpec(geometry=scene.geometry, ply_fractions=nominal, size=disc.size,
                     cells_per_ply=disc.cells_per_ply, cell=disc.cell, size_across=disc.size_across,
-                    local_fractions=scene.ply_fractions_at if scene.varying_ply_fractions else None)
+                    local_fractions=scene.ply_fractions_at if scene.varying_ply_fractions else None,
+                    model=disc.model)
 
 
 def _record(step: int, outcome: StepOutcome | None, temperature: float, shape: CenterlineShape,
@@ -86,11 +90,15 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     else:
         stepper = AutoContinuation(problem, solver, settings)
     start, end = scene.output.centerline or scene.geometry.default_centerline()
-    centerline = Centerline(film.mesh, scene.geometry.thickness, start, end, scene.output.centerline_points)
+    centerline = Centerline(film.mesh, scene.geometry.thickness, start, end, scene.output.centerline_points,
+                            problem.kin)
     writer = ResultsWriter(out, comm, problem, scene.output.vtk) if out is not None else None
     result = Result(scene=scene, status="failed", message="", dofs=problem.num_dofs(), wall_time_s=0.0, steps=[],
                     discretisation=disc.describe(), problem=problem)
     logger.info("%s: %d DOFs on %d rank(s), %s", scene.name, result.dofs, comm.size, disc.describe())
+    result.warnings = scene_warnings(scene)
+    for warning in result.warnings:
+        logger.warning("warning: %s", warning)
 
     progress = Progress(scene.temperature.start, scene.temperature.end, tick)
 

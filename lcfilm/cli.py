@@ -34,12 +34,24 @@ def configure_logging(verbose: bool, quiet: bool) -> None:
     root.handlers[:] = [handler]
     root.setLevel(level)
     root.propagate = False
-    # The JIT's compiler (setuptools) logs at INFO through the root logger: give the root a
-    # handler of its own so nothing installs a default one that would print it.
+    # The JIT's compiler (setuptools' distutils log) writes its build lines at INFO on the root logger,
+    # whose level it raises itself, through the handler ffcx's import installs: keep them off the
+    # terminal unless --verbose (a filter on the logger, since the handler may come later).
     for name in ("ffcx", "ufl", "dolfinx"):
-        logging.getLogger(name).setLevel(logging.WARNING)
-    if not logging.getLogger().handlers:
-        logging.getLogger().addHandler(logging.NullHandler())
+        logging.getLogger(name).setLevel(logging.DEBUG if verbose else logging.WARNING)
+    root_logger = logging.getLogger()
+    root_logger.filters[:] = [f for f in root_logger.filters if not isinstance(f, _CompilerFilter)]
+    if not verbose:
+        root_logger.addFilter(_CompilerFilter())
+    if not root_logger.handlers:
+        root_logger.addHandler(logging.NullHandler())
+
+
+class _CompilerFilter(logging.Filter):
+    """Drops what is logged on the root logger below WARNING (the JIT's compiler command lines)."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return record.levelno >= logging.WARNING
 
 
 def say(text: str, stream=None) -> None:
@@ -119,14 +131,21 @@ def _size(text: str) -> str:
 
 def cmd_check(args) -> int:
     from . import fidelity
+    from .checks import scene_warnings
+    from .models import choose
 
     scene = _load(args.scene, args.fidelity)
     disc = fidelity.resolve(scene)
     say(describe(scene))
+    say(f"model: {disc.model} ({disc.model_reason})")
+    for check in choose(scene).checks:
+        say(f"  {check.model}: " + ("allowed" if check.allowed else "not allowed: " + "; ".join(check.failed)))
     say("resolved model:")
     for key, value in disc.describe().items():
         say(f"  {key} = {value}")
     say(f"  displacement DOFs ≈ {fidelity.dofs_estimate(scene, disc)}")
+    for warning in scene_warnings(scene):
+        say(f"warning: {warning}")
     return 0
 
 

@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import check_model_limits
+from .models import choose
 from .scene import Scene
 
 
@@ -54,9 +56,12 @@ class Discretisation:
     cell: str
     fidelity: str
     curvature_estimate: float
+    model: str = "3d"  # 3d | half | section
+    model_reason: str = ""
 
     def describe(self) -> dict:
-        return {"fidelity": self.fidelity, "size": self.size, "size_across": self.size_across,
+        return {"kind": self.model, "kind_reason": self.model_reason, "fidelity": self.fidelity, "size": self.size,
+                "size_across": self.size_across,
                 "cells_per_ply": list(self.cells_per_ply), "degree": self.degree,
                 "quadrature_degree": self.quadrature_degree, "cell": self.cell,
                 "curvature_estimate": self.curvature_estimate}
@@ -79,12 +84,16 @@ def resolve(scene: Scene) -> Discretisation:
     level = LEVELS[model.fidelity]
     geometry = scene.geometry
     kappa = curvature_estimate(scene)
+    choice = choose(scene)
+    check_model_limits(scene, choice.model)
     size = (geometry.length if geometry.shape == "rectangle" else geometry.in_plane_extent()) / level.cells_min
+    # A section cell costs about a hundredth of a 3D one: the section takes half the bending angle per cell.
+    radians_per_cell = level.radians_per_cell / (2.0 if choice.model == "section" else 1.0)
     if kappa > 0:
-        size = min(size, level.radians_per_cell / kappa)
+        size = min(size, radians_per_cell / kappa)
     size = model.size if model.size is not None else size
     size_across = None
-    if geometry.shape == "rectangle":
+    if geometry.shape == "rectangle" and choice.model != "section":
         size_across = model.size_across or min(max(size, geometry.width / level.cells_across_width), geometry.width)
     if scene.layers:
         per = model.cells_through_thickness or level.cells_per_ply
@@ -97,16 +106,19 @@ def resolve(scene: Scene) -> Discretisation:
     quadrature = model.quadrature_degree or 2 * degree
     return Discretisation(size=size, size_across=size_across, cells_per_ply=cells, degree=degree,
                           quadrature_degree=quadrature, cell=model.cell, fidelity=model.fidelity,
-                          curvature_estimate=kappa)
+                          curvature_estimate=kappa, model=choice.model, model_reason=choice.reason)
 
 
 def dofs_estimate(scene: Scene, disc: Discretisation) -> int:
     """Displacement DOFs of the mesh `resolve` describes (exact for rectangles on hexahedra)."""
     layers = sum(disc.cells_per_ply)
     geometry = scene.geometry
+    share = 0.5 if disc.model == "half" else 1.0
+    nx = max(1, math.ceil(geometry.length / disc.size - 1e-9))
+    if disc.model == "section":
+        return 2 * (disc.degree * nx + 1) * (disc.degree * layers + 1)
     if geometry.shape == "rectangle" and disc.cell == "hexahedron":
-        nx = max(1, math.ceil(geometry.length / disc.size - 1e-9))
-        ny = max(1, math.ceil(geometry.width / (disc.size_across or disc.size) - 1e-9))
+        ny = max(1, math.ceil(share * geometry.width / (disc.size_across or disc.size) - 1e-9))
         return 3 * (disc.degree * nx + 1) * (disc.degree * ny + 1) * (disc.degree * layers + 1)
-    cells_2d = geometry.area() / disc.size**2
+    cells_2d = share * geometry.area() / disc.size**2
     return int(3 * cells_2d * disc.degree**2 * (disc.degree * layers + 1))

@@ -25,13 +25,15 @@ from . import _compat
 from .director import cell_directors
 from .fidelity import Discretisation
 from .kinematics import (
+    displacement_gradient,
     green_lagrange,
     green_lagrange_second_variation,
     green_lagrange_variation,
+    kinematics,
     lamina_curvatures,
     linearised_green_lagrange,
 )
-from .material import eigenstrain, material_coefficients, stress
+from .material import eigenstrain, material_coefficients, plane_stress_completion, stress
 from .mesh import FilmMesh, ply_index_per_cell
 from .scene import Scene
 
@@ -49,6 +51,10 @@ class FilmProblem:
         self.scene = scene
         self.film = film
         self.disc = disc
+        # The model's kinematics (3D solid, or the strip's x–z section) and what one model's energy is of
+        # the whole film: the section is per unit width, the half is one of two mirror images.
+        self.kin = kinematics(disc.model)
+        self.energy_factor = {"section": scene.geometry.width, "half": 2.0}.get(disc.model, 1.0)
         mesh = film.mesh
         self.mesh = mesh
         self.comm: MPI.Comm = mesh.comm
@@ -63,13 +69,13 @@ class FilmProblem:
         imap = mesh.topology.index_map(tdim)
         num_cells = imap.size_local + imap.num_ghosts
         cells = np.arange(num_cells, dtype=np.int32)
-        self.midpoints = dolfinx.mesh.compute_midpoints(mesh, tdim, cells)
+        self.midpoints = self.kin.reference_points(dolfinx.mesh.compute_midpoints(mesh, tdim, cells))
         h = scene.geometry.thickness.evaluate(self.midpoints[:, 0], self.midpoints[:, 1])
         self.zeta = np.clip(self.midpoints[:, 2] / h, 0.0, 1.0)
         self.directors = cell_directors(scene.director, scene.plies, self.ply_index, self.midpoints, self.zeta)
 
         Q = _compat.scalar_space(mesh, "DG", 0)
-        T = _compat.tensor_space(mesh, "DG", 0)
+        T = _compat.tensor_space(mesh, "DG", 0, (3, 3))
         self.cell_dofs_scalar = _dg0_cell_dofs(Q, num_cells)
         cell_dofs_tensor = _dg0_cell_dofs(T, num_cells)
         self.N = dolfinx.fem.Function(T, name="director_tensor")
@@ -91,27 +97,44 @@ class FilmProblem:
         eps_star = eigenstrain(self.N, f["eps_par"], f["eps_perp"])
         eps_star_s = eigenstrain(self.N, f["eps_par_s"], f["eps_perp_s"])
 
+        # The section is a narrow strip's: S_yy = 0 fixes the strain across it (plane stress). The 3D
+        # model has every strain component from the displacement.
+        if self.kin.name == "section":
+            def complete(e):
+                return plane_stress_completion(e, self.N, *C)
+        else:
+            def complete(e):
+                return e
+
         self.dx = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": disc.quadrature_degree})
+        grad = lambda w: displacement_gradient(self.kin, w)  # noqa: E731
         v = ufl.TestFunction(self.V)
         du = ufl.TrialFunction(self.V)
         u = self.u
-        elastic_strain = green_lagrange(u) - eps_star
+        H, Hv, Hdu = grad(u), grad(v), grad(du)
+        elastic_strain = complete(green_lagrange(H) - eps_star)
         S = stress(elastic_strain, self.N, *C)
-        self.energy_form = 0.5 * ufl.inner(S, elastic_strain) * self.dx
+        self.energy_form = 0.5 * self.energy_factor * ufl.inner(S, elastic_strain) * self.dx
         self._energy = None  # its compiled form, made on first use
         self._curvatures = None  # DG0 fields and their compiled expressions, made on first use
-        self.residual_form = ufl.inner(S, green_lagrange_variation(u, v)) * self.dx
-        S_mixed = stress(linearised_green_lagrange(self.u_base, u) - eps_star_s, self.N, *C)
-        # ∂R/∂T in the current configuration, for arc-length continuation: the moduli's and the
-        # eigenstrain's temperature rates (per ply, from the material's tables) at fixed u.
-        C_rate = tuple(f[f"{name}_rate"] for name in ("lam", "mu_T", "mu_L", "a", "b"))
-        eps_rate = eigenstrain(self.N, f["eps_par_rate"], f["eps_perp_rate"])
-        self.temperature_derivative_form = ufl.inner(
-            stress(elastic_strain, self.N, *C_rate) - stress(eps_rate, self.N, *C), green_lagrange_variation(u, v)
-        ) * self.dx
+        self.residual_form = ufl.inner(S, green_lagrange_variation(H, Hv)) * self.dx
+        S_mixed = stress(complete(linearised_green_lagrange(grad(self.u_base), H) - eps_star_s), self.N, *C)
+        # ∂R/∂T in the current configuration, for arc-length continuation: the residual's derivative
+        # along the moduli's and eigenstrains' temperature rates (per ply, from the material's tables)
+        # at fixed u. The stress is linear in the moduli and in ε*, so for the solid it is written out;
+        # through the section's plane-stress completion UFL takes the derivative.
+        if self.kin.name == "section":
+            self.temperature_derivative_form = sum(
+                ufl.derivative(self.residual_form, f[name], f[f"{name}_rate"]) for name in MATERIAL_FIELDS)
+        else:
+            C_rate = tuple(f[f"{name}_rate"] for name in ("lam", "mu_T", "mu_L", "a", "b"))
+            eps_rate = eigenstrain(self.N, f["eps_par_rate"], f["eps_perp_rate"])
+            self.temperature_derivative_form = ufl.inner(
+                stress(elastic_strain, self.N, *C_rate) - stress(eps_rate, self.N, *C),
+                green_lagrange_variation(H, Hv)) * self.dx
         self.jacobian_form = (
-            ufl.inner(stress(green_lagrange_variation(u, du), self.N, *C), green_lagrange_variation(u, v))
-            + ufl.inner(S_mixed, green_lagrange_second_variation(du, v))
+            ufl.inner(stress(complete(green_lagrange_variation(H, Hdu)), self.N, *C), green_lagrange_variation(H, Hv))
+            + ufl.inner(S_mixed, green_lagrange_second_variation(Hdu, Hv))
         ) * self.dx
         self.bcs = self._supports()
 
@@ -151,6 +174,7 @@ class FilmProblem:
         clamp = self.scene.supports.clamp
         fdim = mesh.topology.dim - 1
         x = mesh.geometry.x
+        bcs = self._symmetry_plane() if self.disc.model == "half" else []
         if clamp in ("x-min", "x-max", "x-both"):
             ends = {"x-min": ("min",), "x-max": ("max",), "x-both": ("min", "max")}[clamp]
             facets = []
@@ -164,28 +188,41 @@ class FilmProblem:
                     raise RuntimeError(f"supports.clamp = {clamp!r}: no boundary facets found at x = {xc}")
                 facets.append(found)
             dofs = dolfinx.fem.locate_dofs_topological(self.V, fdim, np.unique(np.concatenate(facets)))
-            zero = np.zeros(3, dtype=PETSc.ScalarType)
-            return [dolfinx.fem.dirichletbc(zero, dofs, self.V)]
-        return self._rigid_body_constraints()
+            zero = np.zeros(self.kin.gdim, dtype=PETSc.ScalarType)
+            return bcs + [dolfinx.fem.dirichletbc(zero, dofs, self.V)]
+        return bcs + self._rigid_body_constraints()
+
+    def _symmetry_plane(self) -> list:
+        """The half model's mirror plane y = 0: no displacement across it."""
+        fdim = self.mesh.topology.dim - 1
+        facets = dolfinx.mesh.locate_entities_boundary(self.mesh, fdim, lambda p: np.abs(p[1]) < 1e-9)
+        sub = self.V.sub(1)
+        dofs = dolfinx.fem.locate_dofs_topological(sub, fdim, facets)
+        return [dolfinx.fem.dirichletbc(PETSc.ScalarType(0), dofs, sub)]
 
     def _rigid_body_constraints(self) -> list:
-        """3-2-1 point constraints: statically determinate, so they remove rigid motion without straining."""
-        coords = self.V.tabulate_dof_coordinates()
+        """Point constraints that are statically determinate, so they remove rigid motion without straining:
+        3-2-1 on the 3D film; on the section (x, z) at one point and z at another; on the half, whose
+        mirror plane already holds y, translations in x and z and the rotation about y."""
+        coords = self.kin.reference_points(self.V.tabulate_dof_coordinates())
         imap = self.V.dofmap.index_map
         owned = coords[: imap.size_local]
         centre = self.comm.allreduce(owned.sum(axis=0), op=MPI.SUM) / self.comm.allreduce(len(owned), op=MPI.SUM)
         extent = self.scene.geometry.in_plane_extent()
-        bottom = np.array([centre[0], centre[1], 0.0])
-        targets = [
-            (bottom, (0, 1, 2)),
-            (bottom + np.array([0.25 * extent, 0.0, 0.0]), (1, 2)),
-            (bottom + np.array([0.0, 0.25 * extent, 0.0]), (2,)),
-        ]
+        bottom = np.array([centre[0], 0.0 if self.disc.model == "half" else centre[1], 0.0])
+        along_x = bottom + np.array([0.25 * extent, 0.0, 0.0])
+        if self.disc.model == "3d":
+            targets = [(bottom, (0, 1, 2)), (along_x, (1, 2)), (bottom + np.array([0.0, 0.25 * extent, 0.0]), (2,))]
+        elif self.disc.model == "half":
+            targets = [(bottom, (0, 2)), (along_x, (2,))]
+        else:  # section components (x, z)
+            targets = [(bottom, (0, 1)), (along_x, (1,))]
         bcs = []
+        block = self.kin.gdim
         for target, components in targets:
             node = self._nearest_owned_node(owned, target)
             for comp in components:
-                dofs = np.array([node * 3 + comp], dtype=np.int32) if node is not None else np.zeros(0, np.int32)
+                dofs = np.array([node * block + comp], dtype=np.int32) if node is not None else np.zeros(0, np.int32)
                 sub = self.V.sub(comp)
                 bcs.append(dolfinx.fem.dirichletbc(PETSc.ScalarType(0), dofs, sub))
         return bcs
@@ -208,7 +245,7 @@ class FilmProblem:
         ``curvature`` the principal curvature of larger magnitude (1/r_c) and ``gaussian_curvature``."""
         if self._curvatures is None:
             Q = self.ply_id.function_space
-            dominant, _, gauss = lamina_curvatures(self.u)
+            dominant, _, gauss = lamina_curvatures(self.kin, self.u)
             self._curvatures = {name: (dolfinx.fem.Function(Q, name=name), _compat.compile_expression(expr, Q))
                                 for name, expr in (("curvature", dominant), ("gaussian_curvature", gauss))}
         for function, expr in self._curvatures.values():

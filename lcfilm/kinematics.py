@@ -1,36 +1,110 @@
-"""Large-rotation kinematics in pure UFL."""
+"""Large-rotation kinematics in pure UFL, for the 3D film and for its x–z section.
+
+Every measure is written on the 3×3 displacement gradient H = ∂u/∂X, so the
+3D model and the section model share one set of formulas: a ``Kinematics``
+object turns the mesh's displacement (3 components on a 3D mesh, 2 on the
+section's x–z mesh) into a 3-vector and its gradient into the 3×3 H (the
+section's ∂/∂Y column is zero: nothing varies across the width).
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import numpy as np
 import ufl
 
 
-def deformation_gradient(u):
-    return ufl.Identity(3) + ufl.grad(u)
+@dataclass(frozen=True)
+class Solid:
+    """The 3D film: mesh coordinates (X, Y, Z), displacement (u_x, u_y, u_z)."""
+
+    name: str = "3d"
+    gdim: int = 3
+
+    def vector(self, w):
+        return w
+
+    def grad(self, w):
+        return ufl.grad(w)
+
+    def mesh_points(self, points: np.ndarray) -> np.ndarray:
+        """Reference points (x, y, z) → mesh coordinates (padded to 3 columns, as dolfinx wants)."""
+        return np.asarray(points, dtype=float)
+
+    def reference_points(self, x: np.ndarray) -> np.ndarray:
+        """Mesh coordinates (n, 3) → reference points (x, y, z)."""
+        return np.asarray(x, dtype=float)
+
+    def displacements(self, values: np.ndarray) -> np.ndarray:
+        """Displacement values (n, gdim) → (n, 3)."""
+        return np.asarray(values, dtype=float)
 
 
-def green_lagrange(u):
+@dataclass(frozen=True)
+class Section:
+    """The strip's x–z section: mesh coordinates (X, Z), displacement (u_x, u_z); u_y = 0 at y = 0."""
+
+    name: str = "section"
+    gdim: int = 2
+
+    def vector(self, w):
+        return ufl.as_vector([w[0], 0.0, w[1]]) if ufl.shape(w) == (2,) else w
+
+    def grad(self, w):
+        """Gradient of a 3-vector expression over (X, Z), as the 3×3 matrix over (X, Y, Z)."""
+        G = ufl.grad(w)
+        return ufl.as_matrix([[G[i, 0], 0.0, G[i, 1]] for i in range(ufl.shape(w)[0])])
+
+    def mesh_points(self, points: np.ndarray) -> np.ndarray:
+        p = np.asarray(points, dtype=float)
+        return np.column_stack([p[:, 0], p[:, 2], np.zeros(len(p))])
+
+    def reference_points(self, x: np.ndarray) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        return np.column_stack([x[:, 0], np.zeros(len(x)), x[:, 1]])
+
+    def displacements(self, values: np.ndarray) -> np.ndarray:
+        v = np.asarray(values, dtype=float)
+        return np.column_stack([v[:, 0], np.zeros(len(v)), v[:, 1]])
+
+
+def kinematics(name: str):
+    """The kinematics of a model kind ("3d", "half" or "section")."""
+    return Section() if name == "section" else Solid()
+
+
+def displacement_gradient(kin, u):
+    """H = ∂u/∂X as a 3×3 matrix."""
+    return kin.grad(kin.vector(u))
+
+
+def deformation_gradient(H):
+    return ufl.Identity(3) + H
+
+
+def green_lagrange(H):
     """E = ½ (FᵀF − I)."""
-    F = deformation_gradient(u)
+    F = deformation_gradient(H)
     return 0.5 * (F.T * F - ufl.Identity(3))
 
 
-def green_lagrange_variation(u, v):
-    """First variation of E at u in the direction v: sym(Fᵀ ∇v)."""
-    return ufl.sym(deformation_gradient(u).T * ufl.grad(v))
+def green_lagrange_variation(H, Hv):
+    """First variation of E at H in the direction Hv: sym(Fᵀ Hv)."""
+    return ufl.sym(deformation_gradient(H).T * Hv)
 
 
-def green_lagrange_second_variation(du, v):
-    """Second variation of E: sym(∇duᵀ ∇v) (independent of u)."""
-    return ufl.sym(ufl.grad(du).T * ufl.grad(v))
+def green_lagrange_second_variation(Hdu, Hv):
+    """Second variation of E: sym(Hduᵀ Hv) (independent of u)."""
+    return ufl.sym(Hdu.T * Hv)
 
 
-def linearised_green_lagrange(u_base, u):
-    """E(u_base) + dE(u_base)[u − u_base]: the strain the mixed Newton step predicts."""
-    return green_lagrange(u_base) + green_lagrange_variation(u_base, u - u_base)
+def linearised_green_lagrange(H_base, H):
+    """E(H_base) + dE(H_base)[H − H_base]: the strain the mixed Newton step predicts."""
+    return green_lagrange(H_base) + green_lagrange_variation(H_base, H - H_base)
 
 
-def lamina_curvatures(u):
+def lamina_curvatures(kin, u):
     """Principal curvatures of the deformed lamina Z = const through each point (1/mm, spatial).
 
     The lamina's tangents are a_α = F e_α, its normal n = cof(F) e_z / |cof(F) e_z|; with the second
@@ -39,12 +113,12 @@ def lamina_curvatures(u):
     operator g⁻¹b has mean curvature H = ½ tr and Gaussian curvature K = det b / det g. Returns
     (κ, H, K) with κ = H ± √(H² − K) the principal curvature of larger magnitude: 1/r_c of a roll.
     """
-    F = deformation_gradient(u)
+    F = deformation_gradient(displacement_gradient(kin, u))
     cofactor_z = ufl.as_vector([F[1, 0] * F[2, 1] - F[2, 0] * F[1, 1],
                                 F[2, 0] * F[0, 1] - F[0, 0] * F[2, 1],
                                 F[0, 0] * F[1, 1] - F[1, 0] * F[0, 1]])  # a_1 × a_2
     n = cofactor_z / ufl.sqrt(ufl.dot(cofactor_z, cofactor_z))
-    dn = ufl.grad(n)
+    dn = kin.grad(n)
     a = [ufl.as_vector([F[i, alpha] for i in range(3)]) for alpha in range(2)]
     b = [[-0.5 * (ufl.dot(dn[:, alpha], a[beta]) + ufl.dot(dn[:, beta], a[alpha])) for beta in range(2)]
          for alpha in range(2)]
@@ -59,8 +133,6 @@ def lamina_curvatures(u):
 
 def rotation_matrix(axis, angle: float):
     """Rodrigues' rotation (numpy), used by invariance tests and rigid-motion checks."""
-    import numpy as np
-
     a = np.asarray(axis, dtype=float)
     a = a / np.linalg.norm(a)
     K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])

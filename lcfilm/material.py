@@ -77,6 +77,17 @@ def stress_numpy(e: np.ndarray, N: np.ndarray, c: StiffnessCoefficients) -> np.n
             + 2.0 * (c.mu_L - c.mu_T) * (e @ N + N @ e) + c.b * trN * N)
 
 
+def plane_stress_completion(e, N, lam, mu_T, mu_L, a, b):
+    """e + t e_y⊗e_y with the t that makes S_yy = 0: the strain across a narrow strip's section.
+
+    The stress is linear in the strain, so t = −S(e)_yy / S(e_y⊗e_y)_yy is exact; the same map applied
+    to a strain variation gives its consistent linearisation (the plane-stress reduced stiffness).
+    """
+    Y = ufl.as_matrix([[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]])
+    C = (N, lam, mu_T, mu_L, a, b)
+    return e - stress(e, *C)[1, 1] / stress(Y, *C)[1, 1] * Y
+
+
 def eigenstrain(N, eps_parallel, eps_perpendicular):
     """ε* = ε⊥ I + (ε∥ − ε⊥) N."""
     return eps_perpendicular * ufl.Identity(3) + (eps_parallel - eps_perpendicular) * N

@@ -40,8 +40,15 @@ class MeshSpec:
     # Ply fractions that vary with the local thickness: h (N,) → fractions (plies, N). The mesh is built
     # with ``ply_fractions`` and each ply's nodes are then mapped to its local share.
     local_fractions: Callable | None = None
+    # "3d": the whole film; "half": the part y >= 0 of a film mirror-symmetric about y = 0; "section":
+    # a rectangle strip's x–z section (quadrilaterals in (x, z)).
+    model: str = "3d"
 
     def __post_init__(self):
+        if self.model not in ("3d", "half", "section"):
+            raise ValueError(f"model.kind: expected '3d', 'half' or 'section', got {self.model!r}")
+        if self.model == "section" and self.geometry.shape != "rectangle":
+            raise ValueError("model.kind = 'section': expected a rectangle strip")
         if self.size_across is not None and self.size_across <= 0:
             raise ValueError(f"model.size_across: expected a positive cell size, got {self.size_across}")
         if self.size <= 0:
@@ -56,7 +63,7 @@ class MeshSpec:
     def key(self) -> str:
         """Hash of what the cached planar mesh depends on (not the plies or the thickness)."""
         payload = json.dumps({"outline": self.geometry.mesh_key(), "size": self.size, "across": self.size_across,
-                              "cell": self.cell, "version": 3}, sort_keys=True)
+                              "cell": self.cell, "model": self.model, "version": 5}, sort_keys=True)
         return hashlib.sha1(payload.encode()).hexdigest()[:16]
 
 
@@ -76,12 +83,15 @@ def cache_dir() -> Path:
     return path
 
 
-def _add_outline(gmsh, geometry: Geometry) -> int:
-    """Add the planar outline at z = 0 to gmsh's OCC kernel; return its surface tag."""
+def _add_outline(gmsh, geometry: Geometry, half: bool = False) -> int:
+    """Add the planar outline at z = 0 to gmsh's OCC kernel (its part y >= 0 when ``half``); return its
+    surface tag."""
     occ = gmsh.model.occ
     shape = geometry.shape
     if shape == "rectangle":
-        surface = occ.addRectangle(0.0, -geometry.width / 2, 0.0, geometry.length, geometry.width)
+        width = geometry.width / 2 if half else geometry.width
+        surface = occ.addRectangle(0.0, 0.0 if half else -width / 2, 0.0, geometry.length, width)
+        half = False  # already cut
     elif shape == "disk":
         surface = occ.addDisk(0.0, 0.0, 0.0, geometry.radius, geometry.radius)
     elif shape == "sector":
@@ -98,15 +108,22 @@ def _add_outline(gmsh, geometry: Geometry) -> int:
         surface = occ.addPlaneSurface([occ.addCurveLoop(lines)])
     else:  # validated in Geometry
         raise ValueError(f"geometry.shape: unknown shape {shape!r}")
+    if half:
+        span = 4.0 * max(geometry.radius, *(abs(c) for v in geometry.vertices for c in v), 1.0)
+        box = occ.addRectangle(-span, 0.0, 0.0, 2.0 * span, span)
+        pieces, _ = occ.intersect([(2, surface)], [(2, box)])
+        surface = pieces[0][1]
     occ.synchronize()
     return surface
 
 
-def _mesh_planar(gmsh, geometry: Geometry, surface: int, size: float, size_across: float, quads: bool) -> None:
-    """Settings for the 2D mesh: structured quads on rectangles, all-quad elsewhere."""
+def _mesh_planar(gmsh, geometry: Geometry, surface: int, size: float, size_across: float, quads: bool,
+                 width: float) -> None:
+    """Settings for the 2D mesh: structured quads on rectangles (``width`` across: the half's is half),
+    all-quad elsewhere."""
     if geometry.shape == "rectangle" and quads:
         nx = max(1, math.ceil(geometry.length / size - 1e-9))
-        ny = max(1, math.ceil(geometry.width / size_across - 1e-9))
+        ny = max(1, math.ceil(width / size_across - 1e-9))
         for _, curve in gmsh.model.getBoundary([(2, surface)], oriented=False):
             xmin, ymin, _, xmax, ymax, _ = gmsh.model.getBoundingBox(1, curve)
             along_x = (xmax - xmin) > (ymax - ymin)
@@ -137,8 +154,9 @@ def _planar_mesh(spec: MeshSpec) -> tuple[np.ndarray, np.ndarray]:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.add(f"lcfilm-{spec.key()}")
         quads = spec.cell == "hexahedron"
-        surface = _add_outline(gmsh, spec.geometry)
-        _mesh_planar(gmsh, spec.geometry, surface, spec.size, spec.size_across or spec.size, quads)
+        surface = _add_outline(gmsh, spec.geometry, half=spec.model == "half")
+        width = spec.geometry.width / (2 if spec.model == "half" else 1)
+        _mesh_planar(gmsh, spec.geometry, surface, spec.size, spec.size_across or spec.size, quads, width)
         gmsh.model.mesh.generate(2)
         tags, coords, _ = gmsh.model.mesh.getNodes()
         points = coords.reshape(-1, 3)[:, :2]
@@ -206,6 +224,8 @@ def extrude(points: np.ndarray, cells: np.ndarray, levels: np.ndarray, cell: str
 
 def build_mesh(spec: MeshSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> FilmMesh:
     """Build (or load the cached planar mesh of) the film and map it to the physical thickness."""
+    if spec.model == "section":
+        return _section_mesh(spec, comm)
     path = cache_dir() / f"{spec.key()}.npz"
     x = np.zeros((0, 3))
     cells = np.zeros((0, 8 if spec.cell == "hexahedron" else 4), dtype=np.int64)
@@ -222,29 +242,50 @@ def build_mesh(spec: MeshSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> FilmMesh:
             os.replace(tmp, path)
         x, cells = extrude(points, planar, layer_fractions(spec), spec.cell)
     mesh = _compat.create_mesh(comm, cells, x, spec.cell)
-    ply_tags = _ply_tags(mesh, spec)
-    apply_thickness(mesh, spec)
+    ply_tags = _ply_tags(mesh, spec, axis=2)
+    apply_thickness(mesh, spec, axis=2)
     return FilmMesh(mesh=mesh, ply_tags=ply_tags, spec=spec)
 
 
-def _ply_tags(mesh, spec: MeshSpec):
-    """Cell tags (ply index + 1) from the cells' thickness fraction, before the thickness map."""
+def _section_mesh(spec: MeshSpec, comm: MPI.Comm) -> FilmMesh:
+    """The strip's x–z section: structured quadrilaterals in (x, ζ), mapped to z = ζ h(x)."""
+    nx = max(1, math.ceil(spec.geometry.length / spec.size - 1e-9))
+    x = np.zeros((0, 2))
+    cells = np.zeros((0, 4), dtype=np.int64)
+    if comm.rank == 0:
+        along = np.linspace(0.0, spec.geometry.length, nx + 1)
+        levels = layer_fractions(spec)
+        x = np.column_stack([np.tile(along, len(levels)), np.repeat(levels, nx + 1)])
+        i, k = np.meshgrid(np.arange(nx), np.arange(len(levels) - 1), indexing="ij")
+        first = (k * (nx + 1) + i).ravel()
+        # dolfinx quadrilateral: tensor-product vertex order.
+        cells = np.column_stack([first, first + 1, first + nx + 1, first + nx + 2])
+    mesh = _compat.create_mesh(comm, cells, x, "quadrilateral")
+    ply_tags = _ply_tags(mesh, spec, axis=1)
+    apply_thickness(mesh, spec, axis=1)
+    return FilmMesh(mesh=mesh, ply_tags=ply_tags, spec=spec)
+
+
+def _ply_tags(mesh, spec: MeshSpec, axis: int):
+    """Cell tags (ply index + 1) from the cells' thickness fraction (coordinate ``axis``), before the
+    thickness map."""
     import dolfinx.mesh
 
     tdim = mesh.topology.dim
     imap = mesh.topology.index_map(tdim)
     cells = np.arange(imap.size_local + imap.num_ghosts, dtype=np.int32)
-    zeta = dolfinx.mesh.compute_midpoints(mesh, tdim, cells)[:, 2]
+    zeta = dolfinx.mesh.compute_midpoints(mesh, tdim, cells)[:, axis]
     bounds = np.cumsum(spec.ply_fractions)[:-1]
     values = (np.searchsorted(bounds, zeta) + 1).astype(np.int32)
     return dolfinx.mesh.meshtags(mesh, tdim, cells, values)
 
 
-def apply_thickness(mesh, spec: MeshSpec) -> None:
-    """Map the reference z ∈ [0, 1] (thickness fraction) to z = ζ h(x, y), plies to their local shares."""
+def apply_thickness(mesh, spec: MeshSpec, axis: int = 2) -> None:
+    """Map the reference thickness fraction ζ ∈ [0, 1] (coordinate ``axis``: z, or the section's second)
+    to z = ζ h(x, y), plies to their local shares. The section lies at y = 0."""
     x = mesh.geometry.x
-    h = spec.geometry.thickness.evaluate(x[:, 0], x[:, 1])
-    zeta = x[:, 2].copy()
+    h = spec.geometry.thickness.evaluate(x[:, 0], x[:, 1] if axis == 2 else np.zeros(len(x)))
+    zeta = x[:, axis].copy()
     if spec.local_fractions is not None:
         nominal = np.concatenate([[0.0], np.cumsum(spec.ply_fractions)])
         nominal[-1] = 1.0
@@ -254,7 +295,7 @@ def apply_thickness(mesh, spec: MeshSpec) -> None:
         within = (zeta - nominal[ply]) / (nominal[ply + 1] - nominal[ply])
         nodes = np.arange(len(h))
         zeta = local[ply, nodes] + within * (local[ply + 1, nodes] - local[ply, nodes])
-    x[:, 2] = zeta * h
+    x[:, axis] = zeta * h
 
 
 def ply_index_per_cell(film: FilmMesh) -> np.ndarray:

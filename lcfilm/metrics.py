@@ -68,7 +68,10 @@ class CenterlineShape:
 class Centerline:
     """Samples of the reference centerline at bottom, middle and top of the film."""
 
-    def __init__(self, mesh, thickness, start, end, count: int):
+    def __init__(self, mesh, thickness, start, end, count: int, kin=None):
+        from .kinematics import Solid
+
+        self.kin = kin or Solid()
         start = np.asarray(start, dtype=float)
         end = np.asarray(end, dtype=float)
         t = np.linspace(0.0, 1.0, count)
@@ -83,10 +86,10 @@ class Centerline:
             layers.append(np.column_stack([xy, zeta * h]))
         self.reference = np.vstack(layers)
         self.count = count
-        self.evaluator = PointEvaluator(mesh, self.reference)
+        self.evaluator = PointEvaluator(mesh, self.kin.mesh_points(self.reference))
 
     def shape(self, displacement) -> CenterlineShape:
-        u = self.evaluator(displacement)
+        u = self.kin.displacements(self.evaluator(displacement))
         x = self.reference + u
         n = self.count
         bottom, middle, top = x[:n], x[n:2 * n], x[2 * n:]

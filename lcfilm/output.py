@@ -58,6 +58,7 @@ class ResultsWriter:
             (self.directory / "centerline.csv").write_text("step,temperature,s,x,y,z\n")
         comm.barrier()
         self._vtk = None
+        self._frames = None
         self.problem = problem
         if problem is not None and write_vtk:
             self._setup_vtk(problem)
@@ -75,6 +76,13 @@ class ResultsWriter:
         tilt.x.array[cells] = np.degrees(np.arcsin(np.clip(np.abs(problem.directors[:, 2]), 0.0, 1.0)))
         self.temperature_field = dolfinx.fem.Function(Q, name="temperature")
         self.cell_fields += [tilt, self.temperature_field, problem.ply_id]
+        model = problem.disc.model
+        if model == "section":
+            self._frames = SectionFrames(problem, self.directory)
+            return
+        self._frames = VertexFrames(problem, self.directory, mirror=model == "half")
+        if model != "3d":
+            return  # the curved cells would show only the modelled part of the film
         # Degree-2 fields (curved cells) for ParaView; dolfinx writes VTU 2.2, which meshio cannot read,
         # so vertex values are also written as plain VTU frames (meshio) indexed by frames.pvd.
         self._vtk = _compat.vtk_file(self.comm, str(self.directory / "film_p2.pvd"))
@@ -83,7 +91,6 @@ class ResultsWriter:
         if problem.disc.degree > 2:
             self.curved_u = dolfinx.fem.Function(_compat.vector_space(problem.mesh, "Lagrange", 2),
                                                  name="displacement")
-        self._frames = VertexFrames(problem, self.directory)
 
     def write_summary(self, summary: dict) -> None:
         if self.root:
@@ -97,13 +104,14 @@ class ResultsWriter:
                 handle.write(f"{step},{temperature:.10g},{si:.10g},{x:.10g},{y:.10g},{z:.10g}\n")
 
     def write_fields(self, temperature: float) -> None:
-        if self._vtk is None:
+        if self._frames is None:
             return
         self.temperature_field.x.array[:] = temperature
         curvatures = list(self.problem.curvature_fields().values())
-        if self.curved_u is not self.problem.u:
-            self.curved_u.interpolate(self.problem.u)
-        self._vtk.write_function([self.curved_u, *self.cell_fields, *curvatures], temperature)
+        if self._vtk is not None:
+            if self.curved_u is not self.problem.u:
+                self.curved_u.interpolate(self.problem.u)
+            self._vtk.write_function([self.curved_u, *self.cell_fields, *curvatures], temperature)
         self._frames.write(temperature, {f.name: f for f in (*self.cell_fields, *curvatures)})
 
     def close(self) -> None:
@@ -112,17 +120,42 @@ class ResultsWriter:
             self._vtk = None
 
 
+class FrameSeries:
+    """VTU frames of the whole deformed film (meshio, rank 0) and the ``film.pvd`` that indexes them."""
+
+    def __init__(self, directory: Path, comm: MPI.Comm):
+        self.directory = directory / "frames"
+        self.frames: list[tuple[float, str]] = []
+        if comm.rank == 0:
+            self.directory.mkdir(parents=True, exist_ok=True)
+
+    def add(self, temperature: float, x: np.ndarray, cell_type: str, cells: np.ndarray, displacement: np.ndarray,
+            cell_data: dict) -> None:
+        import meshio
+
+        name = f"film_{len(self.frames):04d}.vtu"
+        meshio.write(self.directory / name, meshio.Mesh(x, [(cell_type, cells)], point_data={
+            "displacement": displacement}, cell_data={k: [v] for k, v in cell_data.items()}))
+        self.frames.append((temperature, name))
+        datasets = "\n".join(f'    <DataSet timestep="{t:.10g}" part="0" file="frames/{n}"/>' for t, n in self.frames)
+        (self.directory.parent / "film.pvd").write_text(
+            '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
+            f"{datasets}\n  </Collection>\n</VTKFile>\n")
+
+
 class VertexFrames:
-    """The deformed film as plain VTU files (vertex displacement, cell data), gathered on rank 0.
+    """The deformed film as plain VTU files (vertex displacement, cell data), gathered on rank 0; with
+    ``mirror`` (the half model) joined to its mirror image y → −y, so the frames show the whole film.
 
     Geometry nodes are numbered by their index in the mesh input (the mesh is built on rank 0), so
     the ranks' pieces join into one grid.
     """
 
-    def __init__(self, problem, directory: Path):
+    def __init__(self, problem, directory: Path, mirror: bool = False):
         self.problem = problem
-        self.directory = directory / "frames"
+        self.mirror = mirror
         self.comm = problem.mesh.comm
+        self.series = FrameSeries(directory, self.comm)
         mesh = problem.mesh
         self.P1 = _compat.vector_space(mesh, "Lagrange", 1)
         self.vertex_u = dolfinx.fem.Function(self.P1)
@@ -138,13 +171,8 @@ class VertexFrames:
         self.cell_type = "hexahedron" if geometry.shape[1] == 8 else "tetra"
         # dolfinx's tensor-product hexahedron order → VTK's counter-clockwise order.
         self.vtk_order = [0, 1, 3, 2, 4, 5, 7, 6] if geometry.shape[1] == 8 else [0, 1, 2, 3]
-        self.frames: list[tuple[float, str]] = []
-        if self.comm.rank == 0:
-            self.directory.mkdir(parents=True, exist_ok=True)
 
     def write(self, temperature: float, cell_fields: dict) -> None:
-        import meshio
-
         self.vertex_u.interpolate(self.problem.u)
         u = self.vertex_u.x.array.reshape(-1, 3)[self.node_p1]
         cell_values = {name: f.x.array[self.problem.cell_dofs_scalar[: self.owned_cells]]
@@ -159,12 +187,57 @@ class VertexFrames:
         renumber = np.full(unique.max() + 1, -1, dtype=np.int64)
         renumber[unique] = np.arange(len(unique))
         cells = renumber[np.concatenate([p[3] for p in pieces])][:, self.vtk_order]
-        data = {name: [np.concatenate([p[4][name] for p in pieces])] for name in cell_fields}
-        name = f"film_{len(self.frames):04d}.vtu"
-        meshio.write(self.directory / name, meshio.Mesh(x, [(self.cell_type, cells)],
-                                                         point_data={"displacement": disp}, cell_data=data))
-        self.frames.append((temperature, name))
-        datasets = "\n".join(f'    <DataSet timestep="{t:.10g}" part="0" file="frames/{n}"/>' for t, n in self.frames)
-        (self.directory.parent / "film.pvd").write_text(
-            '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
-            f"{datasets}\n  </Collection>\n</VTKFile>\n")
+        data = {name: np.concatenate([p[4][name] for p in pieces]) for name in cell_fields}
+        if self.mirror:
+            flip = np.array([1.0, -1.0, 1.0])
+            x, disp = np.vstack([x, x * flip]), np.vstack([disp, disp * flip])
+            # A mirror image turns cells inside out: reorder its vertices to keep their volume positive.
+            swap = [4, 5, 6, 7, 0, 1, 2, 3] if self.cell_type == "hexahedron" else [1, 0, 2, 3]
+            cells = np.vstack([cells, cells[:, swap] + len(unique)])
+            data = {name: np.concatenate([values, values]) for name, values in data.items()}
+        self.series.add(temperature, x, self.cell_type, cells, disp, data)
+
+
+class SectionFrames:
+    """The section model's film as VTU frames: the section, sampled at its displacement's nodes along x
+    and at a few levels through the thickness, swept across the strip's width (which it does not deform)."""
+
+    LEVELS = (0.0, 0.25, 0.5, 0.75, 1.0)
+
+    def __init__(self, problem, directory: Path):
+        from .metrics import PointEvaluator
+
+        self.problem = problem
+        self.comm = problem.mesh.comm
+        self.series = FrameSeries(directory, self.comm)
+        geometry = problem.scene.geometry
+        cells_along = max(1, round(geometry.length / problem.disc.size))
+        x = np.linspace(0.0, geometry.length, problem.disc.degree * cells_along + 1)
+        zeta = np.array(self.LEVELS)
+        X, Z = np.meshgrid(x, zeta, indexing="ij")  # (along, levels)
+        H = geometry.thickness.evaluate(X, 0.0 * X)
+        self.shape = X.shape
+        inside = 1e-9
+        points = np.column_stack([np.clip(X.ravel(), inside * geometry.length, (1 - inside) * geometry.length),
+                                  np.zeros(X.size), np.clip(Z.ravel(), inside, 1 - inside) * H.ravel()])
+        self.nodes = PointEvaluator(problem.mesh, problem.kin.mesh_points(points))
+        centres = 0.25 * (points.reshape(*self.shape, 3)[:-1, :-1] + points.reshape(*self.shape, 3)[1:, :-1]
+                          + points.reshape(*self.shape, 3)[:-1, 1:] + points.reshape(*self.shape, 3)[1:, 1:])
+        self.centres = PointEvaluator(problem.mesh, problem.kin.mesh_points(centres.reshape(-1, 3)))
+        half = geometry.width / 2
+        reference = np.column_stack([X.ravel(), np.zeros(X.size), Z.ravel() * H.ravel()])
+        self.rows = (-half, 0.0, half)  # across the width: the edges and the centerline
+        self.x = np.vstack([reference + [0.0, y, 0.0] for y in self.rows])
+        index = np.arange(X.size).reshape(self.shape)
+        quads = np.column_stack([index[:-1, :-1].ravel(), index[:-1, 1:].ravel(), index[1:, 1:].ravel(),
+                                 index[1:, :-1].ravel()])  # z × x = +y: towards the other face
+        self.cells = np.vstack([np.column_stack([quads + k * X.size, quads + (k + 1) * X.size])
+                                for k in range(len(self.rows) - 1)])
+
+    def write(self, temperature: float, cell_fields: dict) -> None:
+        kin = self.problem.kin
+        u = kin.displacements(self.nodes(self.problem.u))
+        rows = len(self.rows)
+        data = {name: np.tile(self.centres(f)[:, 0], rows - 1) for name, f in cell_fields.items()}
+        if self.comm.rank == 0:
+            self.series.add(temperature, self.x, "hexahedron", self.cells, np.vstack([u] * rows), data)

@@ -179,6 +179,9 @@ class Geometry:
         elif self.shape == "polygon":
             _require(len(self.vertices) >= 3, f"{p}.vertices", "expected at least three [x, y] vertices")
             _require(abs(_polygon_area(self.vertices)) > 0, f"{p}.vertices", "expected a polygon of non-zero area")
+            crossing = _first_crossing(self.vertices)
+            _require(crossing is None, f"{p}.vertices", "expected a simple polygon (no edge crossing another), "
+                     f"but edges {crossing} cross")
         else:
             _positive(self.radius, f"{p}.radius")
             if self.shape == "sector":
@@ -222,6 +225,34 @@ class Geometry:
             return ((-self.radius, 0.0), (self.radius, 0.0))
         half = math.radians(self.angle) / 2
         return ((0.0, 0.0), (self.radius * math.cos(half), self.radius * math.sin(half)))
+
+
+def _first_crossing(vertices) -> tuple[int, int] | None:
+    """The first pair of non-adjacent edges (i, j) that touch or cross (edge i joins vertex i to i + 1)."""
+    v = np.asarray(vertices, dtype=float)
+    n = len(v)
+    scale = np.abs(v).max() or 1.0
+
+    def orientation(a, b, c):
+        value = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        return 0 if abs(value) <= 1e-12 * scale**2 else (1 if value > 0 else -1)
+
+    def on_segment(a, b, c):  # c on segment ab, given collinear
+        return min(a[0], b[0]) - 1e-12 * scale <= c[0] <= max(a[0], b[0]) + 1e-12 * scale and \
+            min(a[1], b[1]) - 1e-12 * scale <= c[1] <= max(a[1], b[1]) + 1e-12 * scale
+
+    for i in range(n):
+        p1, p2 = v[i], v[(i + 1) % n]
+        for j in range(i + 1, n):
+            if j == i + 1 or (i == 0 and j == n - 1):
+                continue  # neighbours share a vertex
+            q1, q2 = v[j], v[(j + 1) % n]
+            o = (orientation(p1, p2, q1), orientation(p1, p2, q2), orientation(q1, q2, p1), orientation(q1, q2, p2))
+            if (o[0] != o[1] and o[2] != o[3]) or any(
+                    k == 0 and on_segment(*segment) for k, segment in
+                    zip(o, ((p1, p2, q1), (p1, p2, q2), (q1, q2, p1), (q1, q2, p2)))):
+                return (i, j)
+    return None
 
 
 def _polygon_area(vertices) -> float:
@@ -415,6 +446,7 @@ class Supports:
 
 
 FIDELITIES = ("fast", "balanced", "accurate")
+MODEL_KINDS = ("auto", "3d", "section", "half")
 
 
 @dataclass(frozen=True)
@@ -422,6 +454,8 @@ class Model:
     """Discretisation. ``fidelity`` picks defaults; explicit fields override them."""
 
     fidelity: str = "balanced"
+    # auto: the cheapest model the scene allows (section, then half, then 3d); or one of them by name.
+    kind: str = "auto"
     size: float | None = None  # in-plane cell size, mm (along a rectangle's length)
     size_across: float | None = None  # rectangles: cell size across the width
     cells_through_thickness: int | None = None  # per ply (layers) or in total (continuous profiles)
@@ -432,6 +466,7 @@ class Model:
     def __post_init__(self):
         _require(self.fidelity in FIDELITIES, "model.fidelity",
                  f"expected one of {', '.join(FIDELITIES)}, got {self.fidelity!r}")
+        _require(self.kind in MODEL_KINDS, "model.kind", f"expected one of {', '.join(MODEL_KINDS)}, got {self.kind!r}")
         if self.size is not None:
             _positive(self.size, "model.size")
         if self.size_across is not None:
@@ -556,9 +591,13 @@ class Scene:
     def from_toml(cls, filename: str | Path) -> Scene:
         filename = Path(filename)
         try:
-            text = filename.read_text()
+            text = filename.read_text(encoding="utf-8")
         except OSError as error:
             raise SceneError("", f"cannot read scene file {str(filename)!r}: {error.strerror}") from None
+        except UnicodeDecodeError as error:
+            byte = error.object[error.start]
+            raise SceneError("", f"{filename.name}: expected UTF-8 text (TOML), found byte 0x{byte:02x} at offset "
+                             f"{error.start}") from None
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as error:
@@ -706,11 +745,10 @@ def _layers(items, base: Path, material: Material) -> tuple[Ply, ...]:
 
 def _model(data: dict) -> Model:
     p = "model"
-    _check_keys(data, {"fidelity", "size", "size_across", "cells_through_thickness", "degree", "cell",
+    _check_keys(data, {"fidelity", "kind", "size", "size_across", "cells_through_thickness", "degree", "cell",
                        "quadrature_degree"}, p)
-    kwargs = _scalars(data, {"fidelity": str, "size": float, "size_across": float, "cells_through_thickness": int,
-                             "degree": int,
-                             "cell": str, "quadrature_degree": int}, p)
+    kwargs = _scalars(data, {"fidelity": str, "kind": str, "size": float, "size_across": float,
+                             "cells_through_thickness": int, "degree": int, "cell": str, "quadrature_degree": int}, p)
     return Model(**kwargs)
 
 

@@ -47,7 +47,7 @@ def snap_scene(method: str) -> Scene:
                                                                                 inner=0.03, outer=0.06, radius=5.0)),
                  director=Director(profile="layers"), layers=(ply(0, 1.0), ply(1, -1.0)),
                  temperature=Temperature(start=20.0, end=100.0), supports=Supports(clamp="x-both"),
-                 model=Model(size=0.25, size_across=0.5, degree=2, cells_through_thickness=1),
+                 model=Model(kind="3d", size=0.25, size_across=0.5, degree=2, cells_through_thickness=1),
                  solver=Solver(method=method, initial_step=5.0, max_step=10.0, min_step=0.05, max_iterations=15))
 
 

@@ -7,7 +7,7 @@ import pytest
 from mpi4py import MPI
 
 from lcfilm import _compat
-from lcfilm.kinematics import lamina_curvatures
+from lcfilm.kinematics import Solid, lamina_curvatures
 
 R = 2.0
 
@@ -19,7 +19,7 @@ def _curvatures(mapping):
     u.interpolate(lambda x: mapping(x) - x)
     Q = _compat.scalar_space(mesh, "DG", 0)
     values = []
-    for expr in lamina_curvatures(u):
+    for expr in lamina_curvatures(Solid(), u):
         f = dolfinx.fem.Function(Q)
         _compat.interpolate_expression(f, expr)
         values.append(f.x.array.copy())
