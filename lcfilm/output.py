@@ -217,7 +217,7 @@ class SectionFrames:
         X, Z = np.meshgrid(x, zeta, indexing="ij")  # (along, levels)
         H = geometry.thickness.evaluate(X, 0.0 * X)
         self.shape = X.shape
-        inside = 1e-9
+        inside = 1e-6  # relative: points on the faces, nudged into the cells (a picture needs no more)
         points = np.column_stack([np.clip(X.ravel(), inside * geometry.length, (1 - inside) * geometry.length),
                                   np.zeros(X.size), np.clip(Z.ravel(), inside, 1 - inside) * H.ravel()])
         self.nodes = PointEvaluator(problem.mesh, problem.kin.mesh_points(points))

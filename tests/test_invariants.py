@@ -22,7 +22,7 @@ def tilted_film(**changes) -> Scene:
     base = dict(name="tilted", geometry=Geometry(length=4.0, width=2.0, thickness=Thickness(value=0.05)),
                 director=Director(profile="uniform", tilt=30.0, angle=20.0), material=MATERIAL,
                 temperature=Temperature(start=20.0, end=100.0), supports=Supports(clamp="none"),
-                model=Model(size=1.0, cells_through_thickness=1))
+                model=Model(kind="3d", size=1.0, cells_through_thickness=1))
     base.update(changes)
     return Scene(**base)
 

@@ -166,7 +166,7 @@ def test_large_rotation_matches_the_finite_strain_laminate():
 
     scene = replace(bilayer_scene("fs", 1.0, delta_T=60.0, thickness=Thickness(value=0.05)),
                     geometry=replace(bilayer_scene("fs", 1.0).geometry, length=10.0, thickness=Thickness(value=0.05)),
-                    model=Model(size=0.5, size_across=2.5, cells_through_thickness=1, degree=3))
+                    model=Model(kind="3d", size=0.5, size_across=2.5, cells_through_thickness=1, degree=3))
     result = solve(scene)
     assert result.completed, result.message
     assert result.final["turns"] > 0.9
