@@ -7,6 +7,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 from mpi4py import MPI
 
 from . import fidelity
@@ -14,10 +15,11 @@ from .checks import scene_warnings
 from .continuation import ArcLengthContinuation, AutoContinuation, StepOutcome, TemperatureStepper
 from .forms import FilmProblem
 from .mesh import MeshSpec, build_mesh
-from .metrics import Centerline, CenterlineShape, centerline_self_contact
+from .metrics import Centerline, CenterlineShape, MidSurface, centerline_self_contact, describe_shape
 from .output import ResultsWriter, versions
 from .scene import Scene
 from .solver import NewtonSolver
+from .stability import StabilityMonitor
 
 logger = logging.getLogger(__name__)
 
@@ -39,6 +41,7 @@ class Result:
     self_intersection: float | None = None  # first temperature at which the film passes through itself
     time_split: dict = field(default_factory=dict)  # residual / Jacobian assembly and linear solves, s
     warnings: list[str] = field(default_factory=list)  # what the model may not answer well (checks.py)
+    stability: dict = field(default_factory=lambda: {"checked": False})  # stability.StabilityMonitor.describe()
 
     @property
     def completed(self) -> bool:
@@ -53,8 +56,18 @@ class Result:
                 "ranks": MPI.COMM_WORLD.size if self.problem is None else self.problem.comm.size,
                 "dofs": self.dofs, "wall_time_s": self.wall_time_s, "model": self.discretisation,
                 "self_intersection": self.self_intersection, "warnings": self.warnings,
+                "stability": self.stability,
                 "time_split": self.time_split, "steps": self.steps,
                 "final": self.final}
+
+
+def stability_checked(scene: Scene, disc: fidelity.Discretisation) -> bool:
+    """``solver.stability``; under auto, wherever the film can buckle: not on the section, nor on a strip
+    that bends about y alone (it rolls from the first kelvin) or a film with nothing to bend it."""
+    setting = scene.solver.stability
+    if setting != "auto":
+        return setting == "on"
+    return disc.model != "section" and disc.resolution.get("case") not in ("cylindrical", "flat")
 
 
 def mesh_spec(scene: Scene, disc: fidelity.Discretisation) -> MeshSpec:
@@ -83,15 +96,19 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     problem = FilmProblem(scene, film, disc)
     solver = NewtonSolver(problem, scene.solver, petsc_options)
     settings = scene.solver
+    monitor = StabilityMonitor(problem, solver) if stability_checked(scene, disc) else None
     if settings.method == "arc-length":
-        stepper = ArcLengthContinuation(problem, solver, settings)
+        stepper = ArcLengthContinuation(problem, solver, settings, stability=monitor)
     elif settings.method == "steps":
-        stepper = TemperatureStepper(problem, solver, settings)
+        stepper = TemperatureStepper(problem, solver, settings, stability=monitor)
     else:
-        stepper = AutoContinuation(problem, solver, settings)
+        stepper = AutoContinuation(problem, solver, settings, stability=monitor)
     start, end = scene.output.centerline or scene.geometry.default_centerline()
     centerline = Centerline(film.mesh, scene.geometry.thickness, start, end, scene.output.centerline_points,
                             problem.kin)
+    # The section is a strip: its centerline says it all. Other models also get their mid-surface fitted.
+    surface = None if disc.model == "section" else MidSurface(film.mesh, scene.geometry, problem.kin,
+                                                               mirror=disc.model == "half")
     writer = ResultsWriter(out, comm, problem, scene.output.vtk) if out is not None else None
     result = Result(scene=scene, status="failed", message="", dofs=problem.num_dofs(), wall_time_s=0.0, steps=[],
                     discretisation=disc.describe(), problem=problem)
@@ -111,6 +128,9 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
         if keep_shapes:
             result.shapes.append(shape)
         result.steps.append(_record(index, outcome, problem.temperature, shape, problem.energy()))
+        if monitor is not None and outcome is not None:
+            result.steps[-1]["negative_eigenvalues"] = monitor.negative
+            result.stability = monitor.describe()
         if result.self_intersection is None and centerline_self_contact(shape, centerline.thickness):
             result.self_intersection = problem.temperature
             logger.warning("the film passes through itself at T = %.4g °C: the model has no self-contact, so "
@@ -125,6 +145,8 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
 
     on_step(None)  # the flat reference state, step 0
     try:
+        if monitor is not None:
+            monitor.start()
         outcome = stepper.run(scene.temperature.end, on_step)
         result.status = "completed" if outcome.completed else "failed"
         result.message = outcome.message
@@ -134,6 +156,11 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     finally:
         result.wall_time_s = time.perf_counter() - tick
         result.time_split = solver.time_split()
+        if surface is not None and len(result.steps) > 1:
+            result.steps[-1]["shape_fit"] = _shape_fit(surface, problem)
+        if monitor is not None:
+            result.stability = monitor.describe()
+            result.time_split["stability_s"] = problem.comm.allreduce(monitor.seconds, op=MPI.MAX)
         if writer is not None:
             last = result.steps[-1]["step"] if result.steps else -1
             if last % scene.output.every != 0 and result.shape is not None:
@@ -141,10 +168,21 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
                 writer.write_fields(problem.temperature)
             writer.write_summary(result.summary())
             writer.close()
+        if monitor is not None:
+            monitor.destroy()
         solver.destroy()
     if out is not None and scene.output.pictures and scene.output.vtk:
         _pictures(Path(out), scene, comm)
     return result
+
+
+def _shape_fit(surface: MidSurface, problem: FilmProblem) -> dict:
+    """``final.shape_fit``; a fit that fails costs the run nothing but says why."""
+    try:
+        return describe_shape(surface, problem.u)
+    except (ValueError, RuntimeError, np.linalg.LinAlgError) as error:
+        logger.warning("no shape fit: %s", error)
+        return {"kind": None, "message": str(error)}
 
 
 class Progress:

@@ -140,9 +140,15 @@ def cmd_check(args) -> int:
     say(f"model: {disc.model} ({disc.model_reason})")
     for check in choose(scene).checks:
         say(f"  {check.model}: " + ("allowed" if check.allowed else "not allowed: " + "; ".join(check.failed)))
+    resolution = disc.resolution
+    say(f"resolution: {resolution['case']} ({resolution['reason']})")
+    say(f"  natural curvature along x {resolution['along_x']:.4g} /mm, along y {resolution['along_y']:.4g} /mm, "
+        f"largest principal {resolution['principal']:.4g} /mm, metric-driven {resolution['metric']:.4g} /mm")
+    say(f"  through the thickness: {resolution['through_thickness']}")
     say("resolved model:")
     for key, value in disc.describe().items():
-        say(f"  {key} = {value}")
+        if key != "resolution":
+            say(f"  {key} = {value}")
     say(f"  displacement DOFs ≈ {fidelity.dofs_estimate(scene, disc)}")
     for warning in scene_warnings(scene):
         say(f"warning: {warning}")

@@ -20,12 +20,11 @@ import dolfinx.fem
 import dolfinx.fem.petsc
 import numpy as np
 from mpi4py import MPI
-from petsc4py import PETSc
 
 from . import _compat
 from .forms import FilmProblem
 from .scene import Solver as SolverSettings
-from .solver import NewtonSolver
+from .solver import NewtonSolver, assemble_temperature_derivative
 
 logger = logging.getLogger(__name__)
 
@@ -72,11 +71,12 @@ class TemperatureStepper:
     """Drive ``problem`` from its current temperature to ``end`` in adaptive steps."""
 
     def __init__(self, problem: FilmProblem, solver: NewtonSolver, settings: SolverSettings,
-                 min_step: float | None = None):
+                 min_step: float | None = None, stability=None):
         self.problem = problem
         self.solver = solver
         self.settings = settings
         self.min_step = settings.min_step if min_step is None else min_step
+        self.stability = stability  # a stability.StabilityMonitor, or None
 
     def run(self, end: float, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:
         problem, settings = self.problem, self.settings
@@ -102,6 +102,12 @@ class TemperatureStepper:
             report = self.solver.solve(converged_T)
             elapsed = time.perf_counter() - tick
             ok = report.converged and _finite(problem)
+            if ok and self.stability is not None:
+                # May move the state onto a buckled branch, at a temperature inside this step.
+                planned = this_step  # the step size that worked: the next one grows from it, not from the bracket
+                switched = self.stability.after_step(converged_T, converged_u, target)
+                if switched is not None:
+                    this_step, target = abs(switched - converged_T), switched
             if ok:
                 result.secant = (problem.u.x.array - converged_u, target - converged_T)
                 converged_T = target
@@ -113,8 +119,8 @@ class TemperatureStepper:
                             report.iterations, elapsed)
                 if on_step is not None:
                     on_step(outcome)
-                step = adapt(this_step, report.iterations, settings.target_iterations, min_step,
-                             settings.max_step)
+                step = adapt(planned if self.stability is not None else this_step, report.iterations,
+                             settings.target_iterations, min_step, settings.max_step)
                 continue
             problem.u.x.array[:] = converged_u
             problem.u.x.scatter_forward()
@@ -147,23 +153,18 @@ class ArcLengthContinuation:
     a fixed-temperature Newton step landing exactly on it.
     """
 
-    def __init__(self, problem: FilmProblem, solver: NewtonSolver, settings: SolverSettings):
+    def __init__(self, problem: FilmProblem, solver: NewtonSolver, settings: SolverSettings, stability=None):
         self.problem = problem
         self.solver = solver
         self.settings = settings
+        self.stability = stability  # a stability.StabilityMonitor (records, never switches), or None
         create = solver.b.duplicate
         self.rhs, self.a, self.b, self.du, self.t_u, self.u_n, self.b_T = (create() for _ in range(7))
         self.dRdT_form = dolfinx.fem.form(problem.temperature_derivative_form)
         self.arc_length = 0.0
 
     def _assemble_dRdT(self) -> None:
-        """∂R/∂T at the current (u, T) into b_T, zero on the supports."""
-        vec = self.b_T
-        with vec.localForm() as local:
-            local.set(0.0)
-        dolfinx.fem.petsc.assemble_vector(vec, self.dRdT_form)
-        vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        _compat.set_bc(vec, self.problem.bcs, None, 0.0)
+        assemble_temperature_derivative(self.b_T, self.dRdT_form, self.problem.bcs)
 
     def run(self, end: float, on_step: Callable[[StepOutcome], None] | None = None,
             secant: tuple[np.ndarray, float] | None = None) -> ContinuationResult:
@@ -236,6 +237,8 @@ class ArcLengthContinuation:
                     t_T = dT / step_norm
                 x_new.destroy()
                 self.arc_length += step_norm * theta
+                if self.stability is not None:
+                    self.stability.observe(converged_T, T_new)
                 converged_T = T_new
                 u_vec.copy(self.u_n)
                 step = StepOutcome(temperature=T_new, newton_iterations=iterations, step=dT, wall_time_s=elapsed,
@@ -323,10 +326,10 @@ class AutoContinuation:
     a turning point (a pure temperature step cannot).
     """
 
-    def __init__(self, problem: FilmProblem, solver: NewtonSolver, settings: SolverSettings):
+    def __init__(self, problem: FilmProblem, solver: NewtonSolver, settings: SolverSettings, stability=None):
         self.stepper = TemperatureStepper(problem, solver, settings,
-                                          min_step=max(settings.min_step, settings.switch_step))
-        self.arc_length = ArcLengthContinuation(problem, solver, settings)
+                                          min_step=max(settings.min_step, settings.switch_step), stability=stability)
+        self.arc_length = ArcLengthContinuation(problem, solver, settings, stability=stability)
         self.problem = problem
 
     def run(self, end: float, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:

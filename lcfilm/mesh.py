@@ -63,7 +63,7 @@ class MeshSpec:
     def key(self) -> str:
         """Hash of what the cached planar mesh depends on (not the plies or the thickness)."""
         payload = json.dumps({"outline": self.geometry.mesh_key(), "size": self.size, "across": self.size_across,
-                              "cell": self.cell, "model": self.model, "version": 5}, sort_keys=True)
+                              "cell": self.cell, "model": self.model, "version": 6}, sort_keys=True)
         return hashlib.sha1(payload.encode()).hexdigest()[:16]
 
 
@@ -132,10 +132,11 @@ def _mesh_planar(gmsh, geometry: Geometry, surface: int, size: float, size_acros
         gmsh.model.mesh.setRecombine(2, surface)
         return
     if quads:
-        # Subdivision splits every element into quads of half the size. (Algorithm 8, frontal-quad,
-        # crashes gmsh 4.8 here.)
+        # Subdivision splits every triangle into three quads of half its size: triangles of 2 × size give
+        # quads whose edges average 0.8–0.9 × size (at most ~1.4 ×), about 2 per size². (Algorithm 8,
+        # frontal-quad, crashes gmsh 4.8 here.)
         gmsh.option.setNumber("Mesh.MeshSizeMax", 2.0 * size)
-        gmsh.option.setNumber("Mesh.MeshSizeMin", 1.0 * size)
+        gmsh.option.setNumber("Mesh.MeshSizeMin", 2.0 * size)
         gmsh.option.setNumber("Mesh.RecombineAll", 1)
         gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 1)
         gmsh.model.mesh.setRecombine(2, surface)

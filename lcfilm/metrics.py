@@ -21,9 +21,11 @@ from . import _compat
 class PointEvaluator:
     """Evaluate a Function at fixed reference points (the cells are found once)."""
 
-    def __init__(self, mesh, points: np.ndarray):
+    def __init__(self, mesh, points: np.ndarray, drop_outside: bool = False):
         self.comm = mesh.comm
         self.points = np.ascontiguousarray(points, dtype=np.float64)
+        if drop_outside:  # keep the points some cell holds (a curved outline's chords cut some off)
+            self.points = self.points[self._found(mesh)]
         tree = _compat.bounding_box_tree(mesh)
         cells = _compat.colliding_cells(mesh, tree, self.points)
         imap = mesh.topology.index_map(mesh.topology.dim)
@@ -45,6 +47,13 @@ class PointEvaluator:
         missing = np.flatnonzero(self.counts == 0)
         if len(missing):
             raise ValueError(f"output.centerline: point {self.points[missing[0]].tolist()} lies outside the film")
+
+    def _found(self, mesh) -> np.ndarray:
+        tree = _compat.bounding_box_tree(mesh)
+        cells = _compat.colliding_cells(mesh, tree, self.points)
+        owned = mesh.topology.index_map(mesh.topology.dim).size_local
+        local = np.array([np.any(cells.links(i) < owned) for i in range(len(self.points))], dtype=float)
+        return self.comm.allreduce(local, op=MPI.SUM) > 0
 
     def __call__(self, function) -> np.ndarray:
         size = function.function_space.dofmap.index_map_bs
@@ -142,3 +151,71 @@ def windowed_curvature(shape: CenterlineShape, s: np.ndarray, window: float) -> 
     s_mid = 0.5 * (shape.s[1:] + shape.s[:-1])
     theta = shape.tangent_angle[: len(s_mid)]
     return (np.interp(s + window, s_mid, theta) - np.interp(s - window, s_mid, theta)) / (2 * window)
+
+
+class MidSurface:
+    """The deformed mid-surface at a grid of reference points over the whole outline (the half model's
+    points are mirrored), and for rectangles the two edge rows, for ``final.shape_fit``."""
+
+    def __init__(self, mesh, geometry, kin, mirror: bool = False, count: int = 31):
+        from .resolution import sample_points
+
+        xy = sample_points(geometry, count)
+        if mirror:
+            xy = xy[xy[:, 1] >= 0.0]
+        self.kin, self.mirror = kin, mirror
+        h = geometry.thickness.evaluate(xy[:, 0], xy[:, 1])
+        reference = np.column_stack([xy, 0.5 * h])
+        self.surface = PointEvaluator(mesh, kin.mesh_points(reference), drop_outside=True)
+        self.edges = None
+        if geometry.shape == "rectangle":
+            x = np.linspace(0.0, geometry.length, count)
+            edge = 0.5 * geometry.width * (1.0 - 1e-6)  # just inside, so that a cell holds every point
+            rows = [np.column_stack([x, np.full_like(x, y), 0.5 * geometry.thickness.evaluate(x, np.full_like(x, y))])
+                    for y in ((0.0, edge) if mirror else (-edge, edge))]
+            self.s = x
+            self.edges = PointEvaluator(mesh, kin.mesh_points(np.vstack(rows)))
+
+    def _deformed(self, evaluator: PointEvaluator, displacement) -> tuple[np.ndarray, np.ndarray]:
+        reference = self.kin.reference_points(evaluator.points)
+        return reference, reference + self.kin.displacements(evaluator(displacement))
+
+    def points(self, displacement) -> np.ndarray:
+        """Deformed mid-surface points, in the order of ``reference_points``."""
+        reference, deformed = self._deformed(self.surface, displacement)
+        return self._whole(reference, deformed)
+
+    def reference_points(self) -> np.ndarray:
+        reference = self.kin.reference_points(self.surface.points)
+        return self._whole(reference, reference)
+
+    def _whole(self, reference: np.ndarray, values: np.ndarray) -> np.ndarray:
+        """The half's points and their mirror images (the film's whole mid-surface)."""
+        if not self.mirror:
+            return values
+        off_plane = reference[:, 1] > 1e-12
+        return np.vstack([values, values[off_plane] * np.array([1.0, -1.0, 1.0])])
+
+    def edge_rows(self, displacement) -> tuple[np.ndarray, np.ndarray] | None:
+        """Deformed (left, right) edge rows of a rectangle; the half's left row is its mirror image."""
+        if self.edges is None:
+            return None
+        _, deformed = self._deformed(self.edges, displacement)
+        n = len(self.s)
+        left, right = deformed[:n], deformed[n:]
+        if self.mirror:  # rows at y = 0 and the right edge: mirror the right edge for the left one
+            left = right * np.array([1.0, -1.0, 1.0])
+        return left, right
+
+
+def describe_shape(surface: MidSurface, displacement) -> dict:
+    """``final.shape_fit``: the best of plane, cylinder, cone and helicoid, and for a rectangle the rotation
+    of its cross-section along the strip (twist)."""
+    from .shape_fit import cross_section_rotation, fit_shape
+
+    description = fit_shape(surface.points(displacement))
+    rows = surface.edge_rows(displacement)
+    if rows is not None:
+        rotation = cross_section_rotation(rows[0], rows[1], surface.s)
+        description["cross_section_rotation"] = rotation
+    return description

@@ -499,6 +499,9 @@ class Solver:
     # round-off floor can sit above rtol × a small step's first residual (seen with PETSc 3.22).
     stol: float = 1e-9
     stress_predictor: str = "mixed"  # mixed (MIP Newton) | displacement (plain Newton)
+    # Inertia of the tangent after every step, and a switch onto the buckled branch at a bifurcation
+    # (stability.py). auto: on where the film can buckle (not a strip that bends about y alone).
+    stability: str = "auto"  # auto | on | off
     petsc_options: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self):
@@ -514,6 +517,8 @@ class Solver:
                      f"expected an integer >= 1, got {value!r}")
         _require(self.stress_predictor in ("mixed", "displacement"), "solver.stress_predictor",
                  f"expected 'mixed' or 'displacement', got {self.stress_predictor!r}")
+        _require(self.stability in ("auto", "on", "off"), "solver.stability",
+                 f"expected 'auto', 'on' or 'off', got {self.stability!r}")
 
 
 @dataclass(frozen=True)
@@ -755,12 +760,13 @@ def _model(data: dict) -> Model:
 def _solver(data: dict) -> Solver:
     p = "solver"
     _check_keys(data, {"method", "initial_step", "min_step", "max_step", "switch_step", "max_iterations",
-                       "target_iterations", "rtol", "atol", "stol", "stress_predictor", "petsc_options"}, p)
+                       "target_iterations", "rtol", "atol", "stol", "stress_predictor", "stability",
+                       "petsc_options"}, p)
     kwargs = _scalars(data, {"method": str, "initial_step": float, "min_step": float, "max_step": float,
                              "switch_step": float,
                              "max_iterations": int, "target_iterations": int, "rtol": float, "atol": float,
                              "stol": float,
-                             "stress_predictor": str}, p)
+                             "stress_predictor": str, "stability": str}, p)
     if "petsc_options" in data:
         options = data["petsc_options"]
         _check_keys(options, set(options) if isinstance(options, dict) else set(), f"{p}.petsc_options")

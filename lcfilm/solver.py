@@ -34,6 +34,15 @@ def direct_solver_package() -> str:
     return "petsc"
 
 
+def assemble_temperature_derivative(vec: PETSc.Vec, form, bcs) -> None:
+    """∂R/∂T at the current (u, T) into ``vec``, zero on the supports (arc length, stability)."""
+    with vec.localForm() as local:
+        local.set(0.0)
+    dolfinx.fem.petsc.assemble_vector(vec, form)
+    vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+    _compat.set_bc(vec, bcs, None, 0.0)
+
+
 @dataclass
 class SolveReport:
     converged: bool

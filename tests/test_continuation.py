@@ -48,7 +48,10 @@ def snap_scene(method: str) -> Scene:
                  director=Director(profile="layers"), layers=(ply(0, 1.0), ply(1, -1.0)),
                  temperature=Temperature(start=20.0, end=100.0), supports=Supports(clamp="x-both"),
                  model=Model(kind="3d", size=0.25, size_across=0.5, degree=2, cells_through_thickness=1),
-                 solver=Solver(method=method, initial_step=5.0, max_step=10.0, min_step=0.05, max_iterations=15))
+                 # The path-following test: the arch's loss of stability to an asymmetric mode near 76.6 °C (before the
+                 # symmetric limit point at 86.3 °C, with no stable state nearby) is not what it measures.
+                 solver=Solver(method=method, initial_step=5.0, max_step=10.0, min_step=0.05, max_iterations=15,
+                               stability="off"))
 
 
 def midspan_rise(result) -> np.ndarray:
