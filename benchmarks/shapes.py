@@ -127,7 +127,10 @@ def write_table(rows: list[dict], out: Path, ranks: int) -> None:
              "| case | fidelity | DOFs | wall s | peak MB | shape | quantity | value | reference | error | "
              "vs finest | stability |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
-        if row["case"].startswith("ribbon") or "value" not in row:
+        if row["case"].startswith("ribbon") or row.get("value") is None:
+            if not row["case"].startswith("ribbon"):
+                lines.append(f"| {row['case']} | {row['fidelity']} | {row.get('dofs', '—')} | — | — | "
+                             f"{row.get('kind')} | — | — | — | — | — | {row.get('status')} |")
             continue
         reference = row.get("reference")
         error = f"{100 * (row['value'] / reference - 1):+.2f} %" if reference else "—"

@@ -96,13 +96,6 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     problem = FilmProblem(scene, film, disc)
     solver = NewtonSolver(problem, scene.solver, petsc_options)
     settings = scene.solver
-    monitor = StabilityMonitor(problem, solver) if stability_checked(scene, disc) else None
-    if settings.method == "arc-length":
-        stepper = ArcLengthContinuation(problem, solver, settings, stability=monitor)
-    elif settings.method == "steps":
-        stepper = TemperatureStepper(problem, solver, settings, stability=monitor)
-    else:
-        stepper = AutoContinuation(problem, solver, settings, stability=monitor)
     start, end = scene.output.centerline or scene.geometry.default_centerline()
     centerline = Centerline(film.mesh, scene.geometry.thickness, start, end, scene.output.centerline_points,
                             problem.kin)
@@ -110,6 +103,14 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     surface = None if disc.model == "section" else MidSurface(film.mesh, scene.geometry, problem.kin,
                                                                mirror=disc.model == "half")
     writer = ResultsWriter(out, comm, problem, scene.output.vtk) if out is not None else None
+    # Made last before the try below, whose finally destroys it.
+    monitor = StabilityMonitor(problem, solver) if stability_checked(scene, disc) else None
+    if settings.method == "arc-length":
+        stepper = ArcLengthContinuation(problem, solver, settings, stability=monitor)
+    elif settings.method == "steps":
+        stepper = TemperatureStepper(problem, solver, settings, stability=monitor)
+    else:
+        stepper = AutoContinuation(problem, solver, settings, stability=monitor)
     result = Result(scene=scene, status="failed", message="", dofs=problem.num_dofs(), wall_time_s=0.0, steps=[],
                     discretisation=disc.describe(), problem=problem)
     logger.info("%s: %d DOFs on %d rank(s), %s", scene.name, result.dofs, comm.size, disc.describe())
@@ -166,8 +167,13 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
             if last % scene.output.every != 0 and result.shape is not None:
                 writer.write_centerline(last, problem.temperature, centerline.s, result.shape.position)
                 writer.write_fields(problem.temperature)
-            writer.write_summary(result.summary())
-            writer.close()
+            try:
+                writer.write_summary(result.summary())
+                writer.close()
+            finally:
+                if monitor is not None:
+                    monitor.destroy()
+                    monitor = None
         if monitor is not None:
             monitor.destroy()
         solver.destroy()

@@ -102,14 +102,24 @@ class TemperatureStepper:
             report = self.solver.solve(converged_T)
             elapsed = time.perf_counter() - tick
             ok = report.converged and _finite(problem)
+            switched = None
             if ok and self.stability is not None:
                 # May move the state onto a buckled branch, at a temperature inside this step.
                 planned = this_step  # the step size that worked: the next one grows from it, not from the bracket
-                switched = self.stability.after_step(converged_T, converged_u, target)
+                moved = self.stability.after_step(converged_T, converged_u, target)
+                if moved is not None:
+                    this_step, target, switched = abs(moved - converged_T), moved, moved
+            if not ok and self.stability is not None:
+                # A step into an unstable region can fail outright (Newton amplifies round-off along the
+                # unstable mode, as on two ranks): push along the critical mode of the step's start, loaded
+                # to its end, and retry.
+                switched = self.stability.after_failed_step(converged_T, converged_u, target)
                 if switched is not None:
-                    this_step, target = abs(switched - converged_T), switched
+                    ok, planned = True, this_step
             if ok:
-                result.secant = (problem.u.x.array - converged_u, target - converged_T)
+                # After a switch the secant is the jump onto the new branch, no tangent to follow.
+                result.secant = None if switched is not None else (problem.u.x.array - converged_u,
+                                                                   target - converged_T)
                 converged_T = target
                 converged_u[:] = problem.u.x.array
                 outcome = StepOutcome(temperature=target, newton_iterations=report.iterations, step=this_step,

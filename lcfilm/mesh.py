@@ -132,9 +132,9 @@ def _mesh_planar(gmsh, geometry: Geometry, surface: int, size: float, size_acros
         gmsh.model.mesh.setRecombine(2, surface)
         return
     if quads:
-        # Subdivision splits every triangle into three quads of half its size: triangles of 2 × size give
-        # quads whose edges average 0.8–0.9 × size (at most ~1.4 ×), about 2 per size². (Algorithm 8,
-        # frontal-quad, crashes gmsh 4.8 here.)
+        # Recombination, then subdivision (quads into four, leftover triangles into three): elements of
+        # 2 × size give quads whose edges average 0.8–0.9 × size (at most ~1.4 ×), about 2 per size².
+        # (Algorithm 8, frontal-quad, crashes gmsh 4.8 here.)
         gmsh.option.setNumber("Mesh.MeshSizeMax", 2.0 * size)
         gmsh.option.setNumber("Mesh.MeshSizeMin", 2.0 * size)
         gmsh.option.setNumber("Mesh.RecombineAll", 1)

@@ -21,7 +21,7 @@ from . import _compat
 class PointEvaluator:
     """Evaluate a Function at fixed reference points (the cells are found once)."""
 
-    def __init__(self, mesh, points: np.ndarray, drop_outside: bool = False):
+    def __init__(self, mesh, points: np.ndarray, drop_outside: bool = False, key: str = "output.centerline"):
         self.comm = mesh.comm
         self.points = np.ascontiguousarray(points, dtype=np.float64)
         if drop_outside:  # keep the points some cell holds (a curved outline's chords cut some off)
@@ -46,7 +46,7 @@ class PointEvaluator:
         self.counts = self.comm.allreduce(counts, op=MPI.SUM)
         missing = np.flatnonzero(self.counts == 0)
         if len(missing):
-            raise ValueError(f"output.centerline: point {self.points[missing[0]].tolist()} lies outside the film")
+            raise ValueError(f"{key}: point {self.points[missing[0]].tolist()} lies outside the film")
 
     def _found(self, mesh) -> np.ndarray:
         tree = _compat.bounding_box_tree(mesh)
@@ -174,7 +174,7 @@ class MidSurface:
             rows = [np.column_stack([x, np.full_like(x, y), 0.5 * geometry.thickness.evaluate(x, np.full_like(x, y))])
                     for y in ((0.0, edge) if mirror else (-edge, edge))]
             self.s = x
-            self.edges = PointEvaluator(mesh, kin.mesh_points(np.vstack(rows)))
+            self.edges = PointEvaluator(mesh, kin.mesh_points(np.vstack(rows)), key="shape_fit edge rows")
 
     def _deformed(self, evaluator: PointEvaluator, displacement) -> tuple[np.ndarray, np.ndarray]:
         reference = self.kin.reference_points(evaluator.points)

@@ -109,8 +109,8 @@ def sample_points(geometry: Geometry, count: int = SAMPLES_PER_SIDE) -> np.ndarr
 
 
 def _temperatures(scene: Scene) -> np.ndarray:
-    temps = np.linspace(scene.temperature.start, scene.temperature.end, 11)
-    return temps[np.abs(temps - temps[0]) > 0] if len(temps) > 1 else temps
+    """The programme's temperatures, start and end included (cooling from a hot start bends too)."""
+    return np.linspace(scene.temperature.start, scene.temperature.end, 11)
 
 
 def pattern_gradient(scene: Scene, xy: np.ndarray) -> np.ndarray:
@@ -140,7 +140,7 @@ def curvature_estimate(scene: Scene) -> CurvatureEstimate:
     gradient = pattern_gradient(scene, xy)
     along_x = along_y = largest_principal = metric = 0.0
     off_axis = 0.0  # largest |κ_xy| or |κ_yy|: zero when the bending is cylindrical about y
-    scale = 0.0  # |Δm| / h: the curvature a mismatch as large as the membrane's could give
+    scale = 0.0  # max |ε| / h: the curvature the largest free strain could give (round-off below it)
     for T in _temperatures(scene):
         response = stack_response(scene, xy, float(T))
         k = response.curvature
@@ -151,7 +151,8 @@ def curvature_estimate(scene: Scene) -> CurvatureEstimate:
         values = np.linalg.eigvalsh(response.membrane)
         anisotropy = values[:, 1] - values[:, 0]
         metric = max(metric, float((np.sqrt(2.0 * anisotropy) * gradient).max()))
-        scale = max(scale, float(anisotropy.max()) / geometry.thickness.minimum())
+        strains = [abs(e) for i in range(len(scene.plies)) for e in scene.ply_material(i).strains(float(T))]
+        scale = max(scale, max(strains) / geometry.thickness.minimum())
     bending = largest_principal > ONE_AXIS * scale  # round-off aside
     largest_principal = largest_principal if bending else 0.0
     patterned = metric > ONE_AXIS * max(largest_principal, 1e-300)

@@ -56,11 +56,16 @@ class StabilityEvent:
     negative_eigenvalues: int  # at the first unstable state
     eigenvalue: float  # Rayleigh quotient of the critical mode there
     branch: str = ""  # bifurcations: which side was taken, and why
+    side: float = 0.0  # +1 or −1: the sign of the critical mode that was added (0: no switch)
     amplitude: float = 0.0  # largest displacement of the perturbation that settled (mm)
     negative_after: int = 0  # negative eigenvalues of the state after the switch
 
     def as_dict(self) -> dict:
         return asdict(self)
+
+
+def _sorted(a: float, b: float) -> tuple[float, float]:
+    return (min(a, b), max(a, b))
 
 
 class StabilityMonitor:
@@ -74,7 +79,8 @@ class StabilityMonitor:
         self.ksp = PETSc.KSP().create(problem.comm)
         self._prefix = f"lcfilm_stability_{id(self)}_"
         self._options = {"ksp_type": "preonly", "pc_type": "cholesky", "pc_factor_mat_solver_type": "mumps",
-                         # In parallel the inertia needs the root node factorised without ScaLAPACK.
+                         # getInertia needs null-pivot detection (ICNTL 24), and in parallel the root node
+                         # factorised without ScaLAPACK (ICNTL 13) for a correct count.
                          "mat_mumps_icntl_13": 1, "mat_mumps_icntl_24": 1, "mat_mumps_icntl_14": 80}
         options = PETSc.Options()
         for key, value in self._options.items():
@@ -162,7 +168,7 @@ class StabilityMonitor:
             return
         eigenvalue = self.critical_mode()
         kind = "limit point" if self._orthogonality() > ORTHOGONAL else "bifurcation"
-        bracket = (min(T_previous, T), max(T_previous, T))
+        bracket = _sorted(T_previous, T)
         branch = "" if kind == "limit point" else "none: arc-length continuation stays on its path"
         event = StabilityEvent(kind=kind, temperature=0.5 * (T_previous + T), bracket=bracket,
                                negative_eigenvalues=negative, eigenvalue=eigenvalue, negative_after=negative,
@@ -180,62 +186,111 @@ class StabilityMonitor:
         if negative <= self.negative:
             self.negative = negative
             return None
+        problem = self.problem
+        converged = problem.u.x.array.copy()
+        try:
+            return self._located(T_stable, u_stable, T, negative)
+        except Exception:  # whatever failed, leave the step's converged state, not an intermediate one
+            self._restore(converged, T)
+            raise
+
+    def after_failed_step(self, T_start: float, u_start: np.ndarray, T: float) -> float | None:
+        """A step from (``u_start``, ``T_start``) to ``T`` did not converge. When the tangent at the start,
+        loaded to ``T``, has more negative eigenvalues than the start itself (the step crosses a critical
+        point), push the start along its critical mode and solve at ``T``; returns ``T`` when that settled
+        on a state as stable as the start, else None with the start restored."""
+        switched = False
+        try:
+            self._restore(u_start, T)
+            negative = self.count()
+            if negative > self.negative:
+                eigenvalue = self.critical_mode()
+                event = StabilityEvent(kind="bifurcation", temperature=0.5 * (T_start + T),
+                                       bracket=_sorted(T_start, T), negative_eigenvalues=negative,
+                                       eigenvalue=eigenvalue)
+                switched = self._switch(event, u_start, T, self.negative + 1, first_mode_ready=True,
+                                        announce_failure=False)
+                if switched:
+                    self.events.append(event)
+        finally:
+            if not switched:
+                self._restore(u_start, T_start)
+        return T if switched else None
+
+    def _located(self, T_stable: float, u_stable: np.ndarray, T: float, negative: int) -> float:
+        """Bracket the critical point between the stable and the unstable state, classify it, and at a
+        bifurcation switch branches."""
         problem, solver = self.problem, self.solver
         u_unstable, T_unstable = problem.u.x.array.copy(), T
         lower = T_stable
         for _ in range(BISECTIONS):
             middle = 0.5 * (lower + T_unstable)
-            problem.u.x.array[:] = u_stable
-            problem.u.x.scatter_forward()
-            problem.set_temperature(middle)
-            if not solver.solve(lower).converged:
+            self._restore(u_stable, middle)
+            if not (solver.solve(lower).converged and np.all(np.isfinite(problem.u.x.array))):
                 break
             count = self.count()
             if count > self.negative:
                 T_unstable, u_unstable, negative = middle, problem.u.x.array.copy(), count
             else:
                 lower, u_stable = middle, problem.u.x.array.copy()
-        problem.u.x.array[:] = u_unstable
-        problem.u.x.scatter_forward()
-        problem.set_temperature(T_unstable)
+        self._restore(u_unstable, T_unstable)
         self.count()
         eigenvalue = self.critical_mode()
         event = StabilityEvent(kind="limit point", temperature=0.5 * (lower + T_unstable),
-                               bracket=(lower, T_unstable), negative_eigenvalues=negative, eigenvalue=eigenvalue)
+                               bracket=_sorted(lower, T_unstable), negative_eigenvalues=negative,
+                               eigenvalue=eigenvalue)
         self.events.append(event)
         if self._orthogonality() > ORTHOGONAL:
             logger.info("limit point at T ≈ %.5g °C (%d negative eigenvalues past it)", event.temperature, negative)
             self.negative = negative
             return T_unstable
         event.kind = "bifurcation"
-        # Each switch removes at least one negative eigenvalue; a multiple one (a symmetric disk's pair
-        # of modes) may need another round along the next critical mode.
-        state, switched, amplitude, why = u_unstable, False, 0.0, ""
+        if not self._switch(event, u_unstable, T_unstable, negative, first_mode_ready=True):
+            self._restore(u_unstable, T_unstable)
+            self.negative = event.negative_after = negative
+        return T_unstable
+
+    def _switch(self, event: StabilityEvent, state: np.ndarray, T: float, negative: int,
+                first_mode_ready: bool, announce_failure: bool = True) -> bool:
+        """Push ``state`` along the critical mode(s) at ``T`` until Newton settles on a state with fewer
+        than ``negative`` negative eigenvalues; each round removes at least one (a symmetric disk's double
+        mode may need two). Fills ``event``; True when a switch happened (the state is in ``problem.u``)."""
+        problem = self.problem
+        switched = False
         for round_ in range(SWITCH_ROUNDS):
-            if round_ > 0:
+            if round_ > 0 or not first_mode_ready:
+                self._restore(state, T)
                 self.count()
-                self.critical_mode()
+                # Past the first round the eigenvalue nearest zero may be a positive soft mode: no push
+                # along it can remove a negative one.
+                if self.critical_mode() >= 0.0:
+                    break
             side, reason = self._side()
-            found = self._perturb(state, T_unstable, negative, side)
+            found = self._perturb(state, T, negative, side)
             if found is None:
                 break
-            state, negative, amplitude = problem.u.x.array.copy(), found[0], found[1]
-            switched, why = True, reason if not why else why
+            state, negative = problem.u.x.array.copy(), found[0]
+            if not switched:
+                event.side, event.branch, event.amplitude = side, reason, found[1]
+            switched = True
             if negative == 0:
                 break
-        problem.u.x.array[:] = state
-        problem.u.x.scatter_forward()
-        problem.set_temperature(T_unstable)
-        self.negative = negative
-        event.negative_after = negative
         if switched:
-            event.branch, event.amplitude = why, amplitude
+            self._restore(state, T)
+            self.negative = event.negative_after = negative
             logger.info("bifurcation at T ≈ %.5g °C: switched to the buckled branch (%s; perturbation %.3g mm; "
-                        "%d negative eigenvalues after)", event.temperature, why, amplitude, negative)
+                        "%d negative eigenvalues after)", event.temperature, event.branch, event.amplitude, negative)
         else:
             event.branch = "none: no perturbation along the critical mode settled on a more stable state"
-            logger.warning("bifurcation at T ≈ %.5g °C: %s", event.temperature, event.branch)
-        return T_unstable
+            if announce_failure:
+                logger.warning("bifurcation at T ≈ %.5g °C: %s", event.temperature, event.branch)
+        return switched
+
+    def _restore(self, values: np.ndarray, T: float) -> None:
+        problem = self.problem
+        problem.u.x.array[:] = values
+        problem.u.x.scatter_forward()
+        problem.set_temperature(T)
 
     def _perturb(self, state: np.ndarray, T: float, negative: int, side: float) -> tuple[int, float] | None:
         """Newton at T from ``state`` pushed along ±(critical mode), growing the push until the settled
@@ -255,7 +310,7 @@ class StabilityMonitor:
         return None
 
     def _mode_array(self) -> np.ndarray:
-        """The critical mode as a Function array (owned and ghosts), scaled to a largest displacement of 1."""
+        """The critical mode as a Function array (owned and ghosts), scaled to a largest component of 1."""
         function = dolfinx.fem.Function(self.problem.V)
         self.mode.copy(_compat.petsc_vec(function))
         function.x.scatter_forward()
@@ -264,20 +319,23 @@ class StabilityMonitor:
         return values / largest
 
     def _side(self) -> tuple[float, str]:
-        """+1 or −1: the side of the critical mode towards +z on average (or at its largest component)."""
+        """+1 or −1: the side of the critical mode whose mean out-of-plane displacement is towards +z; for a
+        mode with none (antisymmetric), the side that raises the film towards +z along the in-plane direction
+        (0.6, 0.8) (a weighted sum, not an argmax, so round-off cannot flip it)."""
         problem = self.problem
         bs = problem.V.dofmap.index_map_bs
         owned = problem.V.dofmap.index_map.size_local
         z = self.mode.array[: owned * bs].reshape(-1, bs)[:, bs - 1]  # the last component is z (x, z on the section)
-        total = problem.comm.allreduce(float(z.sum()), op=MPI.SUM)
-        magnitude = problem.comm.allreduce(float(np.abs(z).sum()), op=MPI.SUM)
+        xy = problem.kin.reference_points(problem.V.tabulate_dof_coordinates()[:owned])[:, :2]
+        comm = problem.comm
+        total = comm.allreduce(float(z.sum()), op=MPI.SUM)
+        magnitude = comm.allreduce(float(np.abs(z).sum()), op=MPI.SUM)
         if abs(total) > 1e-6 * magnitude:
             return (1.0 if total > 0 else -1.0), "the side whose mean out-of-plane displacement is towards +z"
-        local = (float(np.abs(z).max()), float(z[np.argmax(np.abs(z))])) if len(z) else (0.0, 0.0)
-        everywhere = problem.comm.allgather(local)
-        value = max(everywhere, key=lambda item: item[0])[1]
-        return (1.0 if value >= 0 else -1.0), ("the mode has no mean out-of-plane displacement: the side its "
-                                                "largest out-of-plane component points to, +z")
+        centre = comm.allreduce(xy.sum(axis=0), op=MPI.SUM) / comm.allreduce(len(xy), op=MPI.SUM)
+        moment = comm.allreduce(float(z @ ((xy - centre) @ np.array([0.6, 0.8]))), op=MPI.SUM)
+        return (1.0 if moment >= 0 else -1.0), ("the mode has no mean out-of-plane displacement: the side that "
+                                                 "raises the film towards +z along the in-plane direction (0.6, 0.8)")
 
     def describe(self) -> dict:
         return {"checked": True, "negative_eigenvalues": self.negative,

@@ -113,10 +113,13 @@ def test_modes_warner_cone_on_two_ranks(modes_warner, write_scene, tmp_path):
     completed = run_cli("run", str(write_scene(DISK_TOML)), "--out", str(out), mpi=2)
     assert completed.returncode == 0, completed.stderr[-2000:]
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["stability"]["events"][0]["branch"] == modes_warner.stability["events"][0]["branch"]
+    event, serial_event = summary["stability"]["events"][0], modes_warner.stability["events"][0]
+    assert event["side"] == serial_event["side"] == 1.0 and event["branch"] == serial_event["branch"]
     parallel, serial = summary["final"]["shape_fit"], modes_warner.final["shape_fit"]
     assert parallel["kind"] == serial["kind"] == "cone"
     assert parallel["rise_angle_deg"] == pytest.approx(serial["rise_angle_deg"], rel=1e-6)
+    # The same cone, not its mirror image: the axis points the same way out of the plane.
+    assert np.sign(parallel["axis"][2]) == np.sign(serial["axis"][2])
 
 
 def test_radial_pattern_gives_negative_gaussian_curvature():
