@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/shapes.py                # all cases and fidelities → docs/shapes.md
     .venv/bin/python benchmarks/shapes.py --quick        # fast and balanced, no ribbon sweep
+    .venv/bin/python benchmarks/shapes.py --fidelities accurate --no-ribbons
     LCFILM_BENCH_RANKS=2 .venv/bin/python benchmarks/shapes.py
 
 Cases:
@@ -97,6 +98,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--one", nargs=2, metavar=("CASE", "FIDELITY"))
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--fidelities", help="comma-separated fidelities for the shape cases (default: all)")
+    parser.add_argument("--no-ribbons", action="store_true", help="leave out the ribbon width sweep")
     parser.add_argument("--out", default=str(ROOT / "docs" / "shapes.md"))
     args = parser.parse_args()
     if args.one:
@@ -104,8 +107,10 @@ def main() -> None:
         return
     ranks = default_ranks()
     fidelities = FIDELITIES[:2] if args.quick else FIDELITIES
+    if args.fidelities:
+        fidelities = tuple(args.fidelities.split(","))
     runs = [(case, f) for case in ("modes-warner", "square-cone", "quarter-cone") for f in fidelities]
-    if not args.quick:
+    if not (args.quick or args.no_ribbons):
         runs += [(f"ribbon-{w:g}", "fast") for w in RIBBON_WIDTHS]
     rows = []
     for case, fidelity in runs:
@@ -138,7 +143,7 @@ def write_table(rows: list[dict], out: Path, ranks: int) -> None:
         versus = f"{100 * (row['value'] / best - 1):+.2f} %"
         lines.append(f"| {row['case']} | {row['fidelity']} | {row['dofs']} | {row['wall_s']:.1f} | "
                      f"{row['peak_mb']:.0f} | {row['kind']} | {row['quantity']} | {row['value']:.4f} | "
-                     f"{reference if reference is None else f'{reference:.4f}'} | {error} | {versus} | "
+                     f"{'—' if reference is None else f'{reference:.4f}'} | {error} | {versus} | "
                      f"{row['stability']} |")
     ribbons = [r for r in rows if r["case"].startswith("ribbon") and "value" in r]
     if ribbons:

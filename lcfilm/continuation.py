@@ -109,13 +109,6 @@ class TemperatureStepper:
                 moved = self.stability.after_step(converged_T, converged_u, target)
                 if moved is not None:
                     this_step, target, switched = abs(moved - converged_T), moved, moved
-            if not ok and self.stability is not None:
-                # A step into an unstable region can fail outright (Newton amplifies round-off along the
-                # unstable mode, as on two ranks): push along the critical mode of the step's start, loaded
-                # to its end, and retry.
-                switched = self.stability.after_failed_step(converged_T, converged_u, target)
-                if switched is not None:
-                    ok, planned = True, this_step
             if ok:
                 # After a switch the secant is the jump onto the new branch, no tangent to follow.
                 result.secant = None if switched is not None else (problem.u.x.array - converged_u,

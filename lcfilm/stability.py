@@ -194,29 +194,6 @@ class StabilityMonitor:
             self._restore(converged, T)
             raise
 
-    def after_failed_step(self, T_start: float, u_start: np.ndarray, T: float) -> float | None:
-        """A step from (``u_start``, ``T_start``) to ``T`` did not converge. When the tangent at the start,
-        loaded to ``T``, has more negative eigenvalues than the start itself (the step crosses a critical
-        point), push the start along its critical mode and solve at ``T``; returns ``T`` when that settled
-        on a state as stable as the start, else None with the start restored."""
-        switched = False
-        try:
-            self._restore(u_start, T)
-            negative = self.count()
-            if negative > self.negative:
-                eigenvalue = self.critical_mode()
-                event = StabilityEvent(kind="bifurcation", temperature=0.5 * (T_start + T),
-                                       bracket=_sorted(T_start, T), negative_eigenvalues=negative,
-                                       eigenvalue=eigenvalue)
-                switched = self._switch(event, u_start, T, self.negative + 1, first_mode_ready=True,
-                                        announce_failure=False)
-                if switched:
-                    self.events.append(event)
-        finally:
-            if not switched:
-                self._restore(u_start, T_start)
-        return T if switched else None
-
     def _located(self, T_stable: float, u_stable: np.ndarray, T: float, negative: int) -> float:
         """Bracket the critical point between the stable and the unstable state, classify it, and at a
         bifurcation switch branches."""
