@@ -222,20 +222,19 @@ class StabilityMonitor:
             self.negative = negative
             return T_unstable
         event.kind = "bifurcation"
-        if not self._switch(event, u_unstable, T_unstable, negative, first_mode_ready=True):
+        if not self._switch(event, u_unstable, T_unstable, negative):
             self._restore(u_unstable, T_unstable)
             self.negative = event.negative_after = negative
         return T_unstable
 
-    def _switch(self, event: StabilityEvent, state: np.ndarray, T: float, negative: int,
-                first_mode_ready: bool, announce_failure: bool = True) -> bool:
+    def _switch(self, event: StabilityEvent, state: np.ndarray, T: float, negative: int) -> bool:
         """Push ``state`` along the critical mode(s) at ``T`` until Newton settles on a state with fewer
         than ``negative`` negative eigenvalues; each round removes at least one (a symmetric disk's double
         mode may need two). Fills ``event``; True when a switch happened (the state is in ``problem.u``)."""
         problem = self.problem
         switched = False
         for round_ in range(SWITCH_ROUNDS):
-            if round_ > 0 or not first_mode_ready:
+            if round_ > 0:  # the first round's mode is the one the caller just computed
                 self._restore(state, T)
                 self.count()
                 # Past the first round the eigenvalue nearest zero may be a positive soft mode: no push
@@ -259,8 +258,7 @@ class StabilityMonitor:
                         "%d negative eigenvalues after)", event.temperature, event.branch, event.amplitude, negative)
         else:
             event.branch = "none: no perturbation along the critical mode settled on a more stable state"
-            if announce_failure:
-                logger.warning("bifurcation at T ≈ %.5g °C: %s", event.temperature, event.branch)
+            logger.warning("bifurcation at T ≈ %.5g °C: %s", event.temperature, event.branch)
         return switched
 
     def _restore(self, values: np.ndarray, T: float) -> None:
