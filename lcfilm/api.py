@@ -10,12 +10,14 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
-from . import fidelity
+from . import checkpoint, fidelity
+from .checkpoint import CheckpointError
 from .checks import scene_warnings
-from .continuation import ArcLengthContinuation, AutoContinuation, StepOutcome, TemperatureStepper
+from .continuation import ArcLengthContinuation, AutoContinuation, LoadRamp, StepOutcome, TemperatureStepper
+from .dynamics import TimeStepper
 from .forms import FilmProblem
 from .mesh import MeshSpec, build_mesh
-from .metrics import Centerline, CenterlineShape, MidSurface, centerline_self_contact, describe_shape
+from .metrics import Centerline, CenterlineShape, Markers, MidSurface, centerline_self_contact, describe_shape
 from .output import ResultsWriter, versions
 from .scene import Scene
 from .solver import NewtonSolver
@@ -42,6 +44,7 @@ class Result:
     time_split: dict = field(default_factory=dict)  # residual / Jacobian assembly and linear solves, s
     warnings: list[str] = field(default_factory=list)  # what the model may not answer well (checks.py)
     stability: dict = field(default_factory=lambda: {"checked": False})  # stability.StabilityMonitor.describe()
+    dynamics: dict | None = None  # a dynamic run's energy balance
 
     @property
     def completed(self) -> bool:
@@ -56,7 +59,7 @@ class Result:
                 "ranks": MPI.COMM_WORLD.size if self.problem is None else self.problem.comm.size,
                 "dofs": self.dofs, "wall_time_s": self.wall_time_s, "model": self.discretisation,
                 "self_intersection": self.self_intersection, "warnings": self.warnings,
-                "stability": self.stability,
+                "stability": self.stability, "dynamics": self.dynamics,
                 "time_split": self.time_split, "steps": self.steps,
                 "final": self.final}
 
@@ -65,6 +68,8 @@ def stability_checked(scene: Scene, disc: fidelity.Discretisation) -> bool:
     """``solver.stability``; under auto, wherever the film can buckle: not on the section, nor on a strip
     that bends about y alone (it rolls from the first kelvin) or a film with nothing to bend it."""
     setting = scene.solver.stability
+    if scene.dynamics is not None:
+        return False  # inertia carries a film over a loss of stability by itself
     if setting != "auto":
         return setting == "on"
     return disc.model != "section" and disc.resolution.get("case") not in ("cylindrical", "flat")
@@ -78,23 +83,53 @@ def mesh_spec(scene: Scene, disc: fidelity.Discretisation) -> MeshSpec:
                     model=disc.model)
 
 
-def _record(step: int, outcome: StepOutcome | None, temperature: float, shape: CenterlineShape,
-            energy: float) -> dict:
-    return {"step": step, "temperature": temperature,
-            "newton_iterations": outcome.newton_iterations if outcome else 0,
-            "turns": shape.turns, "mean_curvature": shape.mean_curvature, "tip": shape.tip.tolist(),
-            "energy": energy, "step_wall_time_s": outcome.wall_time_s if outcome else 0.0,
-            "arc_length": outcome.arc_length if outcome else 0.0}
+def _record(step: int, outcome: StepOutcome | None, problem: FilmProblem, shape: CenterlineShape,
+            markers: Markers | None) -> dict:
+    low, high = problem.temperature_range()
+    record = {"step": step, "time": problem.time, "temperature": problem.temperature, "temperature_min": low,
+              "temperature_max": high,
+              "newton_iterations": outcome.newton_iterations if outcome else 0,
+              "turns": shape.turns, "mean_curvature": shape.mean_curvature, "tip": shape.tip.tolist(),
+              "energy": problem.energy(), "step_wall_time_s": outcome.wall_time_s if outcome else 0.0,
+              "arc_length": outcome.arc_length if outcome else 0.0}
+    if markers is not None:
+        record["markers"] = markers.positions(problem.u).tolist()
+    if problem.terms:
+        record["load_factor"] = float(problem.load_factor.value)
+        record.update(problem.term_values())
+    if problem.inertia is not None:
+        record["total_energy"] = record["energy"] + sum(record.get(k, 0.0) for k in (
+            "kinetic_energy", "gravity_energy", "contact_energy"))
+    return record
+
+
+ENERGY_GROWTH_BOUND = 1e-3  # of the run's largest energy, while the temperature holds still
+
+
+def energy_growth(steps: list[dict]) -> float:
+    """How much the total energy of a dynamic run grew over the steps in which nothing heated the film
+    (the sum of its rises), relative to the run's largest kinetic, elastic or gravity energy."""
+    def temperatures(record: dict) -> tuple:
+        return tuple(record.get(k) for k in ("temperature", "temperature_min", "temperature_max"))
+
+    rises = [b["total_energy"] - a["total_energy"] for a, b in zip(steps, steps[1:])
+             if temperatures(a) == temperatures(b)]
+    scale = max((abs(r.get(k, 0.0)) for r in steps for k in ("kinetic_energy", "energy", "gravity_energy")),
+                default=0.0)
+    return sum(max(rise, 0.0) for rise in rises) / scale if scale > 0 else 0.0
 
 
 def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
-          petsc_options: dict | None = None, keep_shapes: bool = False) -> Result:
-    """Solve a scene; write the results directory ``out`` as the run goes (when given)."""
+          petsc_options: dict | None = None, keep_shapes: bool = False, resume: bool = False) -> Result:
+    """Solve a scene; write the results directory ``out`` as the run goes (when given). ``resume``: continue
+    the dynamic run whose results (and last checkpoint) ``out`` holds."""
     tick = time.perf_counter()
+    if resume and (scene.dynamics is None or out is None):
+        raise CheckpointError("only a dynamic run with a results directory has checkpoints to resume from")
     disc = fidelity.resolve(scene)
     film = build_mesh(mesh_spec(scene, disc), comm)
     problem = FilmProblem(scene, film, disc)
-    solver = NewtonSolver(problem, scene.solver, petsc_options)
+    solver = NewtonSolver(problem, scene.solver, _force_scaled(problem, petsc_options))
     settings = scene.solver
     start, end = scene.output.centerline or scene.geometry.default_centerline()
     centerline = Centerline(film.mesh, scene.geometry.thickness, start, end, scene.output.centerline_points,
@@ -102,10 +137,17 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     # The section is a strip: its centerline says it all. Other models also get their mid-surface fitted.
     surface = None if disc.model == "section" else MidSurface(film.mesh, scene.geometry, problem.kin,
                                                                mirror=disc.model == "half")
-    writer = ResultsWriter(out, comm, problem, scene.output.vtk) if out is not None else None
+    markers = Markers(film.mesh, scene.geometry.thickness, scene.output.markers, problem.kin,
+                      mirror=disc.model == "half") if scene.output.markers else None
+    restart = checkpoint.read(Path(out), comm, scene) if resume else None
+    writer = ResultsWriter(out, comm, problem, scene.output.vtk, markers=len(scene.output.markers),
+                           resume_after=(restart[1][-1]["step"], restart[0]["time"]) if restart else None) \
+        if out is not None else None
     # Made last before the try below, whose finally destroys it.
     monitor = StabilityMonitor(problem, solver) if stability_checked(scene, disc) else None
-    if settings.method == "arc-length":
+    if scene.dynamics is not None:
+        stepper = TimeStepper(problem, solver)
+    elif settings.method == "arc-length":
         stepper = ArcLengthContinuation(problem, solver, settings, stability=monitor)
     elif settings.method == "steps":
         stepper = TemperatureStepper(problem, solver, settings, stability=monitor)
@@ -118,7 +160,10 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     for warning in result.warnings:
         logger.warning("warning: %s", warning)
 
-    progress = Progress(scene.temperature.start, scene.temperature.end, tick)
+    if scene.dynamics is not None:
+        progress = Progress(0.0, scene.dynamics.end_time, tick, clock=True)
+    else:
+        progress = Progress(scene.temperature.start, scene.temperature.end, tick)
 
     def on_step(outcome: StepOutcome | None) -> None:
         index = len(result.steps)
@@ -128,7 +173,7 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
         result.shape = shape
         if keep_shapes:
             result.shapes.append(shape)
-        result.steps.append(_record(index, outcome, problem.temperature, shape, problem.energy()))
+        result.steps.append(_record(index, outcome, problem, shape, markers))
         if monitor is not None and outcome is not None:
             result.steps[-1]["negative_eigenvalues"] = monitor.negative
             result.stability = monitor.describe()
@@ -138,17 +183,35 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
                            "the shape beyond this point is not physical", problem.temperature)
         result.wall_time_s = time.perf_counter() - tick
         if writer is not None:
+            writer.write_history(result.steps[-1])
             if index % scene.output.every == 0 or outcome is None:
                 writer.write_centerline(index, problem.temperature, centerline.s, shape.position)
-                writer.write_fields(problem.temperature)
-            result.message = f"running: reached T = {problem.temperature:.6g} °C"
+                writer.write_fields(problem.temperature, _frame_label(problem))
+            result.message = f"running: reached {_where(problem)}"
             writer.write_summary(result.summary())
+            if scene.dynamics is not None and outcome is not None and index % scene.output.checkpoint_every == 0:
+                checkpoint.write(Path(out), comm, stepper.state(), result.steps, index, scene)
 
-    on_step(None)  # the flat reference state, step 0
+    if restart is None:
+        on_step(None)  # the flat reference state, step 0
+    else:
+        stepper.restore(restart[0])
+        result.steps = restart[1]
+        result.shape = centerline.shape(problem.u)
+        logger.info("resuming from step %d, t = %.6g s", len(result.steps) - 1, stepper.time)
     try:
         if monitor is not None:
             monitor.start()
-        outcome = stepper.run(scene.temperature.end, on_step)
+        if scene.dynamics is not None:
+            if restart is None:
+                stepper.initial_acceleration()  # loads on from the first instant; the film starts at rest
+                if writer is not None:
+                    checkpoint.write(Path(out), comm, stepper.state(), result.steps, 0, scene)
+            outcome = stepper.run(on_step)
+        else:
+            outcome = LoadRamp(problem, solver, settings).run(on_step)  # gravity, a temperature field
+            if outcome.completed and not scene.temperature.is_field:
+                outcome = stepper.run(scene.temperature.end, on_step)
         result.status = "completed" if outcome.completed else "failed"
         result.message = outcome.message
     except KeyboardInterrupt:
@@ -157,6 +220,9 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     finally:
         result.wall_time_s = time.perf_counter() - tick
         result.time_split = solver.time_split()
+        _penetration_warning(result)
+        if problem.inertia is not None and len(result.steps) > 1:
+            _energy_warning(result)
         if surface is not None and len(result.steps) > 1:
             result.steps[-1]["shape_fit"] = _shape_fit(surface, problem)
         if monitor is not None:
@@ -166,7 +232,7 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
             last = result.steps[-1]["step"] if result.steps else -1
             if last % scene.output.every != 0 and result.shape is not None:
                 writer.write_centerline(last, problem.temperature, centerline.s, result.shape.position)
-                writer.write_fields(problem.temperature)
+                writer.write_fields(problem.temperature, _frame_label(problem))
             try:
                 writer.write_summary(result.summary())
                 writer.close()
@@ -182,6 +248,56 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     return result
 
 
+WEIGHT_TOLERANCE = 1e-7  # Newton's absolute tolerance under gravity, per weight of the film
+
+
+def _force_scaled(problem: FilmProblem, petsc_options: dict | None) -> dict:
+    """A film's weight is micronewtons: under gravity Newton's absolute tolerance (solver.atol, in N) is
+    lowered to 1e-7 of the weight, unless a PETSc option sets it. Measured: with atol = 1e-10 N a
+    disk lying on the plate stopped with its contact force 4e-5 off its weight; at 1e-9 of it the
+    residual's round-off floor (2e-8 of the weight there) was never reached."""
+    options = dict(petsc_options or {})
+    given = {key.lstrip("-") for key, _ in problem.scene.solver.petsc_options} | {k.lstrip("-") for k in options}
+    weight = problem.weight()
+    if weight > 0 and "snes_atol" not in given:
+        options["snes_atol"] = min(problem.scene.solver.atol, WEIGHT_TOLERANCE * weight)
+    return options
+
+
+def _frame_label(problem: FilmProblem) -> float:
+    """Frames of a dynamic run go by time (s), of a quasi-static one by temperature (°C)."""
+    return problem.time if problem.inertia is not None else problem.temperature
+
+
+def _where(problem: FilmProblem) -> str:
+    if problem.inertia is not None:
+        return f"t = {problem.time:.6g} s"
+    return f"T = {problem.temperature:.6g} °C"
+
+
+PENETRATION_BOUND = 0.01  # of the local thickness, at rest
+
+
+def _penetration_warning(result: Result) -> None:
+    """Say so when the penalty let the film sink into the plate beyond its bound."""
+    worst = max((r.get("penetration_ratio", 0.0) for r in result.steps), default=0.0)
+    if worst > PENETRATION_BOUND:
+        message = (f"the film penetrates the plate by up to {worst:.3g} of its thickness (bound "
+                   f"{PENETRATION_BOUND:g}): raise contact.penalty")
+        result.warnings.append(message)
+        logger.warning("warning: %s", message)
+
+
+def _energy_warning(result: Result) -> None:
+    growth = energy_growth(result.steps)
+    result.dynamics = {"energy_growth": growth}
+    if growth > ENERGY_GROWTH_BOUND:
+        message = (f"the total energy grew by {growth:.3g} of the run's largest energy while the temperature held "
+                   f"still (bound {ENERGY_GROWTH_BOUND:g}): take dynamics.rho_infinity = 1 or smaller steps")
+        result.warnings.append(message)
+        logger.warning("warning: %s", message)
+
+
 def _shape_fit(surface: MidSurface, problem: FilmProblem) -> dict:
     """``final.shape_fit``; a fit that fails costs the run nothing but says why."""
     try:
@@ -192,22 +308,25 @@ def _shape_fit(surface: MidSurface, problem: FilmProblem) -> dict:
 
 
 class Progress:
-    """One line per converged step: step, temperature, Newton iterations, arc length, elapsed and an
-    estimate of the time left (from the share of the temperature range covered so far)."""
+    """One line per converged step: step, temperature (or time), Newton iterations, arc length, elapsed and
+    an estimate of the time left (from the share of the temperature range, or of the time, covered so far)."""
 
-    def __init__(self, start: float, end: float, tick: float):
-        self.start, self.end, self.tick = start, end, tick
+    def __init__(self, start: float, end: float, tick: float, clock: bool = False):
+        self.start, self.end, self.tick, self.clock = start, end, tick, clock
         self.covered = 0.0
 
     def report(self, index: int, outcome: StepOutcome) -> None:
         elapsed = time.perf_counter() - self.tick
         span = self.end - self.start
-        share = (outcome.temperature - self.start) / span if span else 1.0
+        where = outcome.time if self.clock else outcome.temperature
+        share = (where - self.start) / span if span else 1.0
         self.covered = min(1.0, max(self.covered, share))  # paths that turn back cover nothing new
         left = elapsed * (1.0 - self.covered) / self.covered if self.covered > 0 else float("nan")
         arc = f"  arc {outcome.arc_length:8.4g}" if outcome.arc_length else ""
-        logger.info("step %3d  T = %8.4f °C  Newton %2d%s  elapsed %s  left ~%s", index, outcome.temperature,
-                    outcome.newton_iterations, arc, _clock(elapsed), _clock(left))
+        at = f"t = {outcome.time:.6g} s  T = {outcome.temperature:.4f} °C" if self.clock else \
+            f"T = {outcome.temperature:8.4f} °C"
+        logger.info("step %3d  %s  Newton %2d%s  elapsed %s  left ~%s", index, at, outcome.newton_iterations, arc,
+                    _clock(elapsed), _clock(left))
 
 
 def _clock(seconds: float) -> str:

@@ -25,7 +25,7 @@ SLENDERNESS_LIMIT = 2000.0
 
 def largest_mismatch(scene: Scene) -> tuple[float, float]:
     """(largest |ε∥ − ε⊥| over the plies and the temperature programme, the temperature where it occurs)."""
-    temps = np.linspace(scene.temperature.start, scene.temperature.end, 41)
+    temps = np.linspace(*scene.temperature.span, 41)
     best = (0.0, float(scene.temperature.start))
     for i in range(len(scene.plies)):
         material = scene.ply_material(i)

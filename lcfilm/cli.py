@@ -7,6 +7,7 @@ Only rank 0 prints; no traceback unless ``--debug``.
 from __future__ import annotations
 
 import argparse
+import json
 import logging
 import sys
 import traceback
@@ -76,18 +77,41 @@ def _load(path: str, fidelity: str | None) -> Scene:
     return scene
 
 
+RUN_FILE = "run.json"  # how a results directory was made: what --resume needs to make it again
+
+
 def cmd_run(args) -> int:
     from .api import solve
+    from .output import write_json_atomic
 
+    resume = args.resume is not None
+    if resume:
+        out = Path(args.resume)
+        try:
+            made = json.loads((out / RUN_FILE).read_text())
+        except FileNotFoundError:
+            raise SceneError("--resume", f"{out} holds no {RUN_FILE}: not a results directory of lcfilm run") from None
+        if args.scene is not None and Path(args.scene).resolve() != Path(made["scene"]):
+            raise SceneError("--resume", f"{out} was made from {made['scene']}, not {args.scene}")
+        args.scene, args.fidelity, args.petsc_option = made["scene"], made["fidelity"], made["petsc_options"]
+        args.pictures = made["pictures"]
+    elif args.scene is None:
+        raise SceneError("scene", "expected a scene file (or --resume DIR)")
     scene = _load(args.scene, args.fidelity)
-    out = Path(args.out) if args.out else Path("results") / scene.name
+    if not resume:
+        out = Path(args.out) if args.out else Path("results") / scene.name
+        if MPI.COMM_WORLD.rank == 0:
+            out.mkdir(parents=True, exist_ok=True)
+            write_json_atomic(out / RUN_FILE, {"scene": str(Path(args.scene).resolve()), "fidelity": args.fidelity,
+                                               "petsc_options": args.petsc_option or [], "pictures": args.pictures})
     if args.pictures and not scene.output.pictures:
         scene = replace(scene, output=replace(scene.output, pictures=("last",)))
-    result = solve(scene, out=out, petsc_options=_petsc_options(args.petsc_option))
+    result = solve(scene, out=out, petsc_options=_petsc_options(args.petsc_option), resume=resume)
     final = result.final or {}
     say(f"{scene.name}: {result.status}: {result.message}")
+    at = f"t = {final.get('time', 0.0):.6g} s, " if scene.dynamics is not None else ""
     say(f"  DOFs {result.dofs}, {len(result.steps) - 1} steps, {result.wall_time_s:.1f} s on {MPI.COMM_WORLD.size} "
-        f"rank(s); final T = {final.get('temperature', float('nan')):.6g} °C, turns {final.get('turns', 0.0):.6g}")
+        f"rank(s); final {at}T = {final.get('temperature', float('nan')):.6g} °C, turns {final.get('turns', 0.0):.6g}")
     say(f"  results in {out}")
     return 0 if result.completed else 1
 
@@ -133,6 +157,7 @@ def cmd_check(args) -> int:
     from . import fidelity
     from .checks import scene_warnings
     from .models import choose
+    from .physics import term_names
 
     scene = _load(args.scene, args.fidelity)
     disc = fidelity.resolve(scene)
@@ -150,6 +175,7 @@ def cmd_check(args) -> int:
         if key != "resolution":
             say(f"  {key} = {value}")
     say(f"  displacement DOFs ≈ {fidelity.dofs_estimate(scene, disc)}")
+    say(f"physics terms: {', '.join(term_names(scene))}")
     for warning in scene_warnings(scene):
         say(f"warning: {warning}")
     return 0
@@ -171,13 +197,15 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     run = sub.add_parser("run", help="solve a scene and write its results directory")
-    run.add_argument("scene", help="scene file (TOML)")
+    run.add_argument("scene", nargs="?", help="scene file (TOML)")
     run.add_argument("--out", help="results directory (default: results/NAME)")
     run.add_argument("--fidelity", choices=FIDELITIES, help="override [model] fidelity")
     run.add_argument("--petsc-option", action="append", metavar="KEY=VALUE",
                      help="PETSc option for the solver, e.g. snes_linesearch_type=bt (repeatable)")
     run.add_argument("--pictures", action="store_true",
                      help="write PNGs of the deformed film ([output] pictures, or the last step)")
+    run.add_argument("--resume", metavar="DIR",
+                     help="continue the dynamic run in DIR from its last checkpoint (same ranks, same scene)")
     run.set_defaults(func=cmd_run)
 
     from .pictures import FIELDS
@@ -191,7 +219,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--size", type=_size, default="1200x900", help="WIDTHxHEIGHT in pixels")
     render.set_defaults(func=cmd_render)
 
-    plot = sub.add_parser("plot", help="plots of turns, mean curvature and tip position from summary.json")
+    plot = sub.add_parser("plot", help="plots of turns, mean curvature and tip position from summary.json; of "
+                          "the tip, markers, energies and contact force against time from history.csv")
     plot.add_argument("results", help="results directory")
     plot.set_defaults(func=cmd_plot)
 

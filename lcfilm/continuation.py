@@ -41,6 +41,8 @@ class StepOutcome:
     step: float
     wall_time_s: float
     arc_length: float = 0.0  # along the path, in K-equivalent units (arc-length continuation)
+    load_factor: float = 1.0  # the share of the static loads (gravity) applied
+    time: float = 0.0  # physical time of a dynamic run (s)
 
 
 @dataclass
@@ -138,6 +140,54 @@ class TemperatureStepper:
                                   f"{target:.6g} °C, SNES reason {report.reason})")
                 return result
         result.message = f"reached T = {converged_T:.6g} °C in {len(result.steps)} steps"
+        return result
+
+
+class LoadRamp:
+    """A static solve's loads (gravity; contact follows them) and temperature field ramped on from 0 to 1
+    at the start: one step when Newton takes it, halved on failure and grown again after an easy step."""
+
+    def __init__(self, problem: FilmProblem, solver: NewtonSolver, settings: SolverSettings,
+                 min_step: float = 1e-4):
+        self.problem, self.solver, self.settings, self.min_step = problem, solver, settings, min_step
+
+    def run(self, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:
+        problem, settings = self.problem, self.settings
+        result = ContinuationResult(completed=True, message="nothing to ramp")
+        if not problem.needs_ramp:
+            return result
+        converged = 0.0
+        converged_u = problem.u.x.array.copy()
+        step = 1.0
+        while converged < 1.0:
+            target = min(1.0, converged + step)
+            start = problem.temperature_state
+            problem.apply_ramp(target)
+            tick = time.perf_counter()
+            report = self.solver.solve(start)
+            elapsed = time.perf_counter() - tick
+            if report.converged and _finite(problem):
+                converged = target
+                converged_u[:] = problem.u.x.array
+                outcome = StepOutcome(temperature=problem.temperature, newton_iterations=report.iterations,
+                                      step=0.0, wall_time_s=elapsed, load_factor=target)
+                result.steps.append(outcome)
+                if on_step is not None:
+                    on_step(outcome)
+                step = adapt(step, report.iterations, settings.target_iterations, self.min_step, 1.0)
+                continue
+            problem.u.x.array[:] = converged_u
+            problem.u.x.scatter_forward()
+            problem.apply_ramp(converged)
+            step *= CUT_BACK
+            logger.warning("ramp step to %.4g of the loads and temperature field failed (SNES reason %d); cutting "
+                           "back to %.3g", target, report.reason, step)
+            if step < self.min_step:
+                result.completed = False
+                result.message = (f"Newton did not converge beyond {converged:.4g} of the loads and temperature "
+                                  f"field: the ramp step fell below {self.min_step:g}")
+                return result
+        result.message = f"loads and temperature field applied in {len(result.steps)} steps"
         return result
 
 

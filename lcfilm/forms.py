@@ -33,8 +33,11 @@ from .kinematics import (
     lamina_curvatures,
     linearised_green_lagrange,
 )
-from .material import eigenstrain, material_coefficients, plane_stress_completion, stress
+from .material import eigenstrain, material_values, plane_stress_completion, stress
 from .mesh import FilmMesh, ply_index_per_cell
+from .physics import Context, build_terms
+from .physics.contact import PenetrationGauge
+from .physics.inertia import alpha_parameters
 from .scene import Scene
 
 logger = logging.getLogger(__name__)
@@ -88,9 +91,13 @@ class FilmProblem:
         self.ply_id = dolfinx.fem.Function(Q, name="ply")
         self.ply_id.x.array[self.cell_dofs_scalar] = self.ply_index.astype(float)
 
-        self.temperature = scene.temperature.start
-        self.set_temperature(self.temperature)
-        self.set_stress_temperature(self.temperature)
+        self.owned_cells = imap.size_local
+        self.temperature_cells = None  # a temperature field: one value per local cell
+        self.time = 0.0  # s: a dynamic run's clock (dynamics.TimeStepper)
+        # A static solve ramps a temperature field on from the material's reference temperature.
+        self.ramp_origin = scene.material.reference_temperature
+        self.set_temperature(self.temperature_at(0.0, ramp=0.0 if scene.dynamics is None else 1.0))
+        self.set_stress_temperature(self.temperature_state)
 
         f = self.fields
         C = (f["lam"], f["mu_T"], f["mu_L"], f["a"], f["b"])
@@ -136,37 +143,156 @@ class FilmProblem:
             ufl.inner(stress(complete(green_lagrange_variation(H, Hdu)), self.N, *C), green_lagrange_variation(H, Hv))
             + ufl.inner(S_mixed, green_lagrange_second_variation(Hdu, Hv))
         ) * self.dx
+        self._add_terms(v, du, lambda e: stress(complete(e), self.N, *C), grad)
         self.bcs = self._supports()
 
+    def _add_terms(self, v, du, stress_of, grad) -> None:
+        """The optional physics the scene asks for (physics/): gravity, contact; their residual and
+        Jacobian pieces are added to the elastic ones, their energies and integrals kept for the history."""
+        scene = self.scene
+        Q = self.ply_id.function_space
+        self.density = dolfinx.fem.Function(Q, name="density")
+        self.density.x.array[self.cell_dofs_scalar] = np.array(
+            [scene.ply_material(i).density for i in range(len(scene.plies))])[self.ply_index]
+        self.density.x.scatter_forward()
+        # Static loads start off (the flat, unloaded reference is step 0) and are ramped on by the run; a
+        # dynamic run has them from its first instant.
+        ramped = scene.gravity is not None and scene.dynamics is None
+        self.load_factor = dolfinx.fem.Constant(self.mesh, PETSc.ScalarType(0.0 if ramped else 1.0))
+        T0 = scene.temperature.start
+        stiffness = min(min(scene.ply_material(i).moduli(T0)) for i in range(len(scene.plies)))
+        context = Context(scene=scene, kin=self.kin, u=self.u, v=v, du=du, dx=self.dx, ds=self._surface_measure(),
+                          energy_factor=self.energy_factor, density=self.density, load_factor=self.load_factor,
+                          reference_thickness=scene.geometry.thickness.minimum(), stiffness=stiffness,
+                          stress=stress_of, grad=grad)
+        if scene.dynamics is not None:
+            context.u_previous = dolfinx.fem.Function(self.V, name="displacement_previous")
+            context.alpha_f = alpha_parameters(scene.dynamics.rho_infinity)["alpha_f"]
+        self.terms = build_terms(scene, context)
+        self.inertia = None
+        for term in self.terms:
+            if term.name == "inertia":
+                self.inertia = term
+                self.static_residual_form = self.residual_form  # without inertia: the initial acceleration
+            residual = term.residual()
+            jacobian = term.jacobian()
+            self.residual_form = self.residual_form + residual
+            self.jacobian_form = self.jacobian_form + (jacobian if jacobian is not None
+                                                       else ufl.derivative(residual, self.u, du))
+        self._term_forms = None  # compiled on first use
+        contact = [t for t in self.terms if t.name == "contact"]
+        self.penetration = PenetrationGauge(contact[0], self.kin, scene.geometry.thickness) if contact else None
+
+    def _surface_measure(self) -> ufl.Measure:
+        """ds over the film's own surface: every boundary facet but the half model's mirror plane."""
+        metadata = {"quadrature_degree": self.disc.quadrature_degree}
+        if self.disc.model != "half":
+            return ufl.Measure("ds", domain=self.mesh, metadata=metadata)
+        fdim = self.mesh.topology.dim - 1
+        self.mesh.topology.create_connectivity(fdim, fdim + 1)
+        boundary = dolfinx.mesh.exterior_facet_indices(self.mesh.topology)
+        mirror = dolfinx.mesh.locate_entities_boundary(self.mesh, fdim, lambda p: np.abs(p[1]) < 1e-9)
+        surface = np.setdiff1d(boundary, mirror).astype(np.int32)
+        tags = dolfinx.mesh.meshtags(self.mesh, fdim, surface, np.ones(len(surface), dtype=np.int32))
+        return ufl.Measure("ds", domain=self.mesh, subdomain_data=tags, metadata=metadata)(1)
+
+    def weight(self) -> float:
+        """|ρ g| integrated over the whole film (N): the force scale of a scene under gravity (0 without)."""
+        if self.scene.gravity is None:
+            return 0.0
+        g = float(np.linalg.norm(self.scene.gravity.g))
+        local = dolfinx.fem.assemble_scalar(dolfinx.fem.form(self.density * self.dx))
+        return self.energy_factor * g * self.comm.allreduce(local, op=MPI.SUM)
+
+    def term_values(self) -> dict[str, float]:
+        """The terms' energies and integrals (gravity_energy, weight, contact_force, contact_area, …)."""
+        if self._term_forms is None:
+            forms = {}
+            for term in self.terms:
+                forms.update(term.energies())
+                forms.update(term.quantities())
+            self._term_forms = {name: dolfinx.fem.form(form) for name, form in forms.items()}
+        values = {name: self.comm.allreduce(dolfinx.fem.assemble_scalar(form), op=MPI.SUM)
+                  for name, form in self._term_forms.items()}
+        if self.penetration is not None:
+            values["penetration_ratio"] = self.penetration.ratio()
+        return values
+
     # ------------------------------------------------------------------ temperature
-    def _per_ply(self, values: list[tuple[float, ...]], names: tuple[str, ...]) -> None:
-        table = np.array(values)  # plies × names
-        per_cell = table[self.ply_index]
+    def _values(self, T) -> np.ndarray:
+        """(λ, μT, μL, a, b, ε∥, ε⊥) per local cell at T: one temperature, or one per local cell."""
+        plies = len(self.scene.plies)
+        if np.ndim(T) == 0:
+            table = np.vstack([material_values(self.scene.ply_material(i), T) for i in range(plies)])
+            return table[self.ply_index]
+        T = np.asarray(T, dtype=float)
+        values = np.empty((len(T), len(MATERIAL_FIELDS)))
+        for i in range(plies):
+            cells = self.ply_index == i
+            values[cells] = material_values(self.scene.ply_material(i), T[cells])
+        return values
+
+    def _fill(self, per_cell: np.ndarray, names: tuple[str, ...]) -> None:
         for k, name in enumerate(names):
             func = self.fields[name]
             func.x.array[self.cell_dofs_scalar] = per_cell[:, k]
             func.x.scatter_forward()
 
-    def _material_values(self, T: float) -> list[tuple[float, ...]]:
-        values = []
-        for i in range(len(self.scene.plies)):
-            material = self.scene.ply_material(i)
-            values.append(material_coefficients(material, T).as_tuple() + material.strains(T))
-        return values
-
-    def set_temperature(self, T: float) -> None:
-        """Moduli and eigenstrains at temperature T (uniform), and their temperature rates."""
-        self.temperature = T
-        self._per_ply(self._material_values(T), MATERIAL_FIELDS)
+    def set_temperature(self, T) -> None:
+        """Moduli and eigenstrains at temperature T, and their temperature rates: T one number (uniform) or
+        one per local cell (a temperature field; ``temperature`` is then its mean over the film)."""
+        if np.ndim(T) == 0:
+            self.temperature_cells = None
+            self.temperature = float(T)
+        else:
+            self.temperature_cells = np.asarray(T, dtype=float).copy()
+            owned = self.temperature_cells[: self.owned_cells]
+            self.temperature = self.comm.allreduce(owned.sum(), op=MPI.SUM) / self.comm.allreduce(len(owned),
+                                                                                                 op=MPI.SUM)
+        self._fill(self._values(T), MATERIAL_FIELDS)
         # Central differences: exact for constant α and inside the linear pieces of a table.
         h = 1e-4
-        above, below = np.array(self._material_values(T + h)), np.array(self._material_values(T - h))
-        self._per_ply(list((above - below) / (2 * h)), RATES)
+        self._fill((self._values(np.add(T, h)) - self._values(np.subtract(T, h))) / (2 * h), RATES)
 
-    def set_stress_temperature(self, T: float) -> None:
-        """Temperature of the eigenstrain in the mixed-Newton stress."""
-        values = [self.scene.ply_material(i).strains(T) for i in range(len(self.scene.plies))]
-        self._per_ply(values, ("eps_par_s", "eps_perp_s"))
+    def temperature_at(self, time: float, ramp: float = 1.0):
+        """The scene's temperature at a time: a number, or per local cell for a field (``ramp`` of the way
+        from the ramp origin to it, for a static solve)."""
+        programme = self.scene.temperature
+        if not programme.is_field:
+            return programme.at(time)
+        values = programme.field(self.midpoints, time)
+        return self.ramp_origin + ramp * (values - self.ramp_origin)
+
+    @property
+    def needs_ramp(self) -> bool:
+        """A static solve has loads or a temperature field to ramp on."""
+        static = self.scene.dynamics is None
+        return static and (self.scene.gravity is not None or self.scene.temperature.is_field)
+
+    def apply_ramp(self, share: float) -> None:
+        """``share`` of the static loads and of the temperature field."""
+        if self.scene.gravity is not None:
+            self.load_factor.value = share
+        if self.scene.temperature.is_field:
+            self.set_temperature(self.temperature_at(0.0, ramp=share))
+
+    @property
+    def temperature_state(self):
+        """The temperature as set: a number, or the per-cell field."""
+        return self.temperature if self.temperature_cells is None else self.temperature_cells
+
+    def temperature_range(self) -> tuple[float, float]:
+        """The lowest and highest temperature over the film."""
+        if self.temperature_cells is None:
+            return self.temperature, self.temperature
+        owned = self.temperature_cells[: self.owned_cells]
+        low = owned.min() if len(owned) else np.inf
+        high = owned.max() if len(owned) else -np.inf
+        return self.comm.allreduce(low, op=MPI.MIN), self.comm.allreduce(high, op=MPI.MAX)
+
+    def set_stress_temperature(self, T) -> None:
+        """Temperature (a number or per cell) of the eigenstrain in the mixed-Newton stress."""
+        self._fill(self._values(T)[:, -2:], ("eps_par_s", "eps_perp_s"))
 
     # ------------------------------------------------------------------ supports
     def _supports(self) -> list:
@@ -190,7 +316,9 @@ class FilmProblem:
             dofs = dolfinx.fem.locate_dofs_topological(self.V, fdim, np.unique(np.concatenate(facets)))
             zero = np.zeros(self.kin.gdim, dtype=PETSc.ScalarType)
             return bcs + [dolfinx.fem.dirichletbc(zero, dofs, self.V)]
-        return bcs + self._rigid_body_constraints()
+        if self.scene.dynamics is not None:
+            return bcs  # inertia holds the rigid motions: a point constraint would push the film about
+        return bcs + self._rigid_body_constraints(in_plane_only=self.scene.contact is not None)
 
     def _symmetry_plane(self) -> list:
         """The half model's mirror plane y = 0: no displacement across it."""
@@ -200,10 +328,11 @@ class FilmProblem:
         dofs = dolfinx.fem.locate_dofs_topological(sub, fdim, facets)
         return [dolfinx.fem.dirichletbc(PETSc.ScalarType(0), dofs, sub)]
 
-    def _rigid_body_constraints(self) -> list:
+    def _rigid_body_constraints(self, in_plane_only: bool = False) -> list:
         """Point constraints that are statically determinate, so they remove rigid motion without straining:
         3-2-1 on the 3D film; on the section (x, z) at one point and z at another; on the half, whose
-        mirror plane already holds y, translations in x and z and the rotation about y."""
+        mirror plane already holds y, translations in x and z and the rotation about y. ``in_plane_only``
+        (a film on a plate, which holds it out of plane): the in-plane translations and the rotation about z."""
         coords = self.kin.reference_points(self.V.tabulate_dof_coordinates())
         imap = self.V.dofmap.index_map
         owned = coords[: imap.size_local]
@@ -211,7 +340,10 @@ class FilmProblem:
         extent = self.scene.geometry.in_plane_extent()
         bottom = np.array([centre[0], 0.0 if self.disc.model == "half" else centre[1], 0.0])
         along_x = bottom + np.array([0.25 * extent, 0.0, 0.0])
-        if self.disc.model == "3d":
+        if in_plane_only:
+            targets = {"3d": [(bottom, (0, 1)), (along_x, (1,))], "half": [(bottom, (0,))],
+                       "section": [(bottom, (0,))]}[self.disc.model]
+        elif self.disc.model == "3d":
             targets = [(bottom, (0, 1, 2)), (along_x, (1, 2)), (bottom + np.array([0.0, 0.25 * extent, 0.0]), (2,))]
         elif self.disc.model == "half":
             targets = [(bottom, (0, 2)), (along_x, (2,))]

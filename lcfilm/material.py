@@ -56,6 +56,33 @@ def coefficients(E1: float, E2: float, nu12: float, nu23: float, G12: float) -> 
     return StiffnessCoefficients(lam, mu_T, mu_L, a, b)
 
 
+def coefficients_array(E1, E2, nu12: float, nu23: float, G12) -> np.ndarray:
+    """``coefficients`` for arrays of moduli (k,): the columns (λ, μT, μL, a, b), shape (k, 5)."""
+    E1, E2, G12 = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float)) for v in (E1, E2, G12)))
+    S = np.zeros((len(E1), 6, 6))
+    S[:, 0, 0] = 1.0 / E1
+    S[:, 1, 1] = S[:, 2, 2] = 1.0 / E2
+    S[:, 0, 1] = S[:, 1, 0] = S[:, 0, 2] = S[:, 2, 0] = -nu12 / E1
+    S[:, 1, 2] = S[:, 2, 1] = -nu23 / E2
+    S[:, 3, 3] = 2.0 * (1.0 + nu23) / E2
+    S[:, 4, 4] = S[:, 5, 5] = 1.0 / G12
+    C = np.linalg.inv(S)
+    lam = C[:, 1, 2]
+    mu_T = 0.5 * (C[:, 1, 1] - C[:, 1, 2])
+    a = C[:, 0, 1] - lam
+    b = C[:, 0, 0] - lam - 2.0 * mu_T - 2.0 * a - 4.0 * (G12 - mu_T)
+    return np.column_stack([lam, mu_T, G12, a, b])
+
+
+def material_values(material: Material, T) -> np.ndarray:
+    """(λ, μT, μL, a, b, ε∥, ε⊥) at temperatures T (k,): shape (k, 7)."""
+    T = np.atleast_1d(np.asarray(T, dtype=float))
+    E1, E2 = (np.broadcast_to(np.asarray(E, dtype=float), T.shape) for E in material.moduli(T))
+    strains = [np.broadcast_to(np.asarray(e, dtype=float), T.shape) for e in material.strains(T)]
+    C = coefficients_array(E1, E2, material.nu_parallel, material.nu_perpendicular, material.shear_modulus(E1, E2))
+    return np.column_stack([C, *strains])
+
+
 def material_coefficients(material: Material, T: float) -> StiffnessCoefficients:
     E1, E2 = material.moduli(T)
     return coefficients(E1, E2, material.nu_parallel, material.nu_perpendicular, material.shear_modulus(E1, E2))

@@ -64,6 +64,25 @@ class PointEvaluator:
         return total / self.counts[:, None]
 
 
+class Markers:
+    """Reference points (x, y) at mid-thickness, followed into the deformed film (``[output] markers``).
+    On the half model (``mirror``) a point at y < 0 is its mirror image's, reflected back."""
+
+    def __init__(self, mesh, thickness, points, kin, mirror: bool = False):
+        xy = np.asarray(points, dtype=float).reshape(-1, 2)
+        self.kin = kin
+        self.reference = np.column_stack([xy, 0.5 * thickness.evaluate(xy[:, 0], xy[:, 1])])
+        self.flip = np.where(mirror & (xy[:, 1] < 0), -1.0, 1.0)
+        modelled = self.reference * np.column_stack([np.ones(len(xy)), self.flip, np.ones(len(xy))])
+        self.evaluator = PointEvaluator(mesh, kin.mesh_points(modelled), key="output.markers")
+
+    def positions(self, displacement) -> np.ndarray:
+        """Deformed positions (markers, 3)."""
+        u = self.kin.displacements(self.evaluator(displacement))
+        u[:, 1] *= self.flip
+        return self.reference + u
+
+
 @dataclass(frozen=True)
 class CenterlineShape:
     s: np.ndarray  # reference arc length at the points

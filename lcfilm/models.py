@@ -38,7 +38,7 @@ class Choice:
 
 
 def _temperatures(scene: Scene) -> np.ndarray:
-    return np.linspace(scene.temperature.start, scene.temperature.end, 21)
+    return np.linspace(*scene.temperature.span, 21)
 
 
 def _sample_points(scene: Scene, count: int = 9) -> np.ndarray:
@@ -93,6 +93,11 @@ def section_eligibility(scene: Scene) -> Eligibility:
         (_, y0), (_, y1) = scene.output.centerline
         if y0 != y1:
             failed.append("output.centerline is not parallel to x")
+    temperature = scene.temperature
+    if temperature.kind == "function":
+        failed.append("temperature.kind 'function' may vary across the width")
+    elif temperature.kind == "gradient" and temperature.from_point[1] != temperature.to_point[1]:
+        failed.append("the temperature gradient has a component across the width (y)")
     return Eligibility("section", tuple(failed))
 
 
@@ -121,6 +126,11 @@ def half_eligibility(scene: Scene) -> Eligibility:
         (_, y0), (_, y1) = scene.output.centerline
         if min(y0, y1) < 0:
             failed.append("output.centerline has points at y < 0 (the half holds y >= 0)")
+    temperature = scene.temperature
+    if temperature.kind == "function":
+        failed.append("temperature.kind 'function' need not be symmetric about y = 0")
+    elif temperature.kind == "gradient" and temperature.from_point[1] != temperature.to_point[1]:
+        failed.append("the temperature gradient is not symmetric about y = 0")
     return Eligibility("half", tuple(failed))
 
 

@@ -10,7 +10,9 @@ from __future__ import annotations
 import json
 import logging
 import os
+import re
 import tempfile
+import time
 from pathlib import Path
 
 import dolfinx
@@ -46,22 +48,58 @@ def _json_default(value):
     raise TypeError(f"cannot serialise {type(value).__name__}")
 
 
+def history_columns(markers: int) -> list[str]:
+    """history.csv's columns (DESIGN.md): the step, its time and temperatures, the tip, the markers, the
+    energies and the contact; a term the scene lacks contributes zeros."""
+    columns = ["step", "time", "temperature_min", "temperature_max", "tip_x", "tip_y", "tip_z"]
+    columns += [f"m{i}_{axis}" for i in range(markers) for axis in "xyz"]
+    return columns + ["kinetic_energy", "elastic_energy", "gravity_energy", "contact_force", "contact_area",
+                      "newton_iterations"]
+
+
+def history_row(record: dict, markers: int) -> list:
+    """A step record (api._record) as history.csv values."""
+    temperature = record["temperature"]
+    row = [record["step"], record.get("time", 0.0), record.get("temperature_min", temperature),
+           record.get("temperature_max", temperature), *record["tip"]]
+    for position in record.get("markers", [])[:markers]:
+        row += list(position)
+    row += [record.get("kinetic_energy", 0.0), record["energy"], record.get("gravity_energy", 0.0),
+            record.get("contact_force", 0.0), record.get("contact_area", 0.0), record["newton_iterations"]]
+    return row
+
+
 class ResultsWriter:
     """Writes one run's results directory as the run goes."""
 
-    def __init__(self, directory: Path | str, comm: MPI.Comm, problem=None, write_vtk: bool = True):
+    def __init__(self, directory: Path | str, comm: MPI.Comm, problem=None, write_vtk: bool = True,
+                 markers: int = 0, resume_after: tuple[int, float] | None = None):
+        """``resume_after``: a resumed run's last checkpointed (step, frame label); the files keep what came
+        up to it."""
         self.directory = Path(directory)
         self.comm = comm
         self.root = comm.rank == 0
+        self.markers = markers
+        self.resumed = resume_after
         if self.root:
             self.directory.mkdir(parents=True, exist_ok=True)
-            (self.directory / "centerline.csv").write_text("step,temperature,s,x,y,z\n")
+            for name, header in (("centerline.csv", "step,temperature,s,x,y,z"),
+                                 ("history.csv", ",".join(history_columns(markers)))):
+                path = self.directory / name
+                if resume_after is None:
+                    path.write_text(header + "\n")
+                else:
+                    _truncate_after_step(path, resume_after[0])
         comm.barrier()
         self._vtk = None
         self._frames = None
         self.problem = problem
         if problem is not None and write_vtk:
             self._setup_vtk(problem)
+
+    @property
+    def _resume_label(self) -> float | None:
+        return self.resumed[1] if self.resumed else None
 
     def _setup_vtk(self, problem) -> None:
         # Cell data as scalar DG0 fields: dolfinx 0.5's VTK writer takes only scalar DG0 as cell data.
@@ -78,14 +116,16 @@ class ResultsWriter:
         self.cell_fields += [tilt, self.temperature_field, problem.ply_id]
         model = problem.disc.model
         if model == "section":
-            self._frames = SectionFrames(problem, self.directory)
+            self._frames = SectionFrames(problem, self.directory, self._resume_label)
             return
-        self._frames = VertexFrames(problem, self.directory, mirror=model == "half")
+        self._frames = VertexFrames(problem, self.directory, mirror=model == "half", resume_after=self._resume_label)
         if model != "3d":
             return  # the curved cells would show only the modelled part of the film
         # Degree-2 fields (curved cells) for ParaView; dolfinx writes VTU 2.2, which meshio cannot read,
         # so vertex values are also written as plain VTU frames (meshio) indexed by frames.pvd.
-        self._vtk = _compat.vtk_file(self.comm, str(self.directory / "film_p2.pvd"))
+        # A resumed run starts a series of its own (dolfinx rewrites a series' index when it opens it).
+        name = "film_p2.pvd" if not self.resumed else f"film_p2_resumed_{time.strftime('%Y%m%d-%H%M%S')}.pvd"
+        self._vtk = _compat.vtk_file(self.comm, str(self.directory / name))
         # dolfinx's VTK writer stops at degree-2 hexahedra: higher degrees are interpolated to 2.
         self.curved_u = problem.u
         if problem.disc.degree > 2:
@@ -96,6 +136,13 @@ class ResultsWriter:
         if self.root:
             write_json_atomic(self.directory / "summary.json", summary)
 
+    def write_history(self, record: dict) -> None:
+        if not self.root:
+            return
+        with open(self.directory / "history.csv", "a") as handle:
+            handle.write(",".join(f"{v:.10g}" if isinstance(v, float) else str(v)
+                                  for v in history_row(record, self.markers)) + "\n")
+
     def write_centerline(self, step: int, temperature: float, s: np.ndarray, positions: np.ndarray) -> None:
         if not self.root:
             return
@@ -103,10 +150,13 @@ class ResultsWriter:
             for si, (x, y, z) in zip(s, positions):
                 handle.write(f"{step},{temperature:.10g},{si:.10g},{x:.10g},{y:.10g},{z:.10g}\n")
 
-    def write_fields(self, temperature: float) -> None:
+    def write_fields(self, temperature: float, label: float | None = None) -> None:
+        """The deformed film at ``temperature``; frames are indexed by ``label`` (the time of a dynamic run),
+        by default the temperature."""
         if self._frames is None:
             return
         self.temperature_field.x.array[:] = temperature
+        temperature = temperature if label is None else label
         curvatures = list(self.problem.curvature_fields().values())
         if self._vtk is not None:
             if self.curved_u is not self.problem.u:
@@ -120,14 +170,26 @@ class ResultsWriter:
             self._vtk = None
 
 
-class FrameSeries:
-    """VTU frames of the whole deformed film (meshio, rank 0) and the ``film.pvd`` that indexes them."""
+def _truncate_after_step(path: Path, step: int) -> None:
+    """Keep a CSV's header and its rows of steps up to ``step`` (the first column)."""
+    lines = path.read_text().splitlines(keepends=True) if path.exists() else []
+    kept = lines[:1] + [line for line in lines[1:] if int(line.split(",", 1)[0]) <= step]
+    path.write_text("".join(kept))
 
-    def __init__(self, directory: Path, comm: MPI.Comm):
+
+class FrameSeries:
+    """VTU frames of the whole deformed film (meshio, rank 0) and the ``film.pvd`` that indexes them; a
+    resumed run keeps the frames already listed and numbers on from them."""
+
+    def __init__(self, directory: Path, comm: MPI.Comm, resume_after: float | None = None):
         self.directory = directory / "frames"
         self.frames: list[tuple[float, str]] = []
         if comm.rank == 0:
             self.directory.mkdir(parents=True, exist_ok=True)
+            index = directory / "film.pvd"
+            if resume_after is not None and index.exists():
+                listed = re.findall(r'timestep="([^"]+)" part="0" file="frames/([^"]+)"', index.read_text())
+                self.frames = [(float(t), n) for t, n in listed if float(t) <= resume_after]
 
     def add(self, temperature: float, x: np.ndarray, cell_type: str, cells: np.ndarray, displacement: np.ndarray,
             cell_data: dict) -> None:
@@ -151,11 +213,11 @@ class VertexFrames:
     the ranks' pieces join into one grid.
     """
 
-    def __init__(self, problem, directory: Path, mirror: bool = False):
+    def __init__(self, problem, directory: Path, mirror: bool = False, resume_after: float | None = None):
         self.problem = problem
         self.mirror = mirror
         self.comm = problem.mesh.comm
-        self.series = FrameSeries(directory, self.comm)
+        self.series = FrameSeries(directory, self.comm, resume_after)
         mesh = problem.mesh
         self.P1 = _compat.vector_space(mesh, "Lagrange", 1)
         self.vertex_u = dolfinx.fem.Function(self.P1)
@@ -204,12 +266,12 @@ class SectionFrames:
 
     LEVELS = (0.0, 0.25, 0.5, 0.75, 1.0)
 
-    def __init__(self, problem, directory: Path):
+    def __init__(self, problem, directory: Path, resume_after: float | None = None):
         from .metrics import PointEvaluator
 
         self.problem = problem
         self.comm = problem.mesh.comm
-        self.series = FrameSeries(directory, self.comm)
+        self.series = FrameSeries(directory, self.comm, resume_after)
         geometry = problem.scene.geometry
         cells_along = max(1, round(geometry.length / problem.disc.size))
         x = np.linspace(0.0, geometry.length, problem.disc.degree * cells_along + 1)

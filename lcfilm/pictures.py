@@ -8,6 +8,7 @@ machine without a display, an Xvfb server is started when VTK needs one.
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 import shutil
@@ -154,15 +155,18 @@ def _prepare(pv, frame: Frame, field: str) -> _Scene:
     return _Scene(deformed.extract_surface(nonlinear_subdivision=3), outline, name, title)
 
 
-def _picture(pv, scene: _Scene, temperature: float, limits, size, path: Path | None = None) -> np.ndarray:
-    """Draw one frame off-screen; save it to ``path`` when given; return the image."""
+def _picture(pv, scene: _Scene, temperature: float, limits, size, path: Path | None = None,
+             clock: bool = False) -> np.ndarray:
+    """Draw one frame off-screen; save it to ``path`` when given; return the image. ``clock``: the frame's
+    label is a time (a dynamic run), not a temperature."""
     plotter = pv.Plotter(off_screen=True, window_size=list(size))
     plotter.add_mesh(scene.outline, color="grey", line_width=1.5, opacity=0.7)
     plotter.add_mesh(scene.deformed, scalars=scene.scalars, cmap="viridis", smooth_shading=False, clim=limits,
                      scalar_bar_args={"title": scene.title, "vertical": True, "fmt": "%.3g",
                                       "position_x": 0.84, "position_y": 0.15, "height": 0.7, "width": 0.06,
                                       "title_font_size": 18, "label_font_size": 16})
-    plotter.add_text(f"T = {temperature:.4g} °C", position="upper_left", font_size=12)
+    label = f"t = {temperature:.4g} s" if clock else f"T = {temperature:.4g} °C"
+    plotter.add_text(label, position="upper_left", font_size=12)
     plotter.set_background("white")
     # Frame the film whatever its shape: an oblique view of everything, zoomed to fit.
     plotter.view_isometric()
@@ -195,6 +199,7 @@ def render(results: str | Path, wanted=None, field: str = "curvature", size=(120
     out.mkdir(parents=True, exist_ok=True)
     available = frames(results)
     chosen = select(available, wanted)
+    clock = _dynamic(results)
     tick = time.perf_counter()
     # Each frame is read and prepared once, for the colour scale and for its picture(s).
     scenes = {frame.index: _prepare(pv, frame, field) for frame in (available if animate else chosen)}
@@ -202,14 +207,22 @@ def render(results: str | Path, wanted=None, field: str = "curvature", size=(120
     written = []
     for frame in chosen:
         path = out / f"film_{field}_{frame.index:04d}.png"
-        _picture(pv, scenes[frame.index], frame.temperature, limits, size, path)
+        _picture(pv, scenes[frame.index], frame.temperature, limits, size, path, clock=clock)
         written.append(path)
     logger.info("rendered %d picture(s) in %.1f s: %s", len(written), time.perf_counter() - tick,
                 ", ".join(p.name for p in written))
     if animate:
-        images = [_picture(pv, scenes[f.index], f.temperature, limits, size) for f in available]
+        images = [_picture(pv, scenes[f.index], f.temperature, limits, size, clock=clock) for f in available]
         written.append(_animate(images, field, out))
     return written
+
+
+def _dynamic(results: Path) -> bool:
+    """Frames of a dynamic run are labelled by time (its summary has a ``dynamics`` record)."""
+    try:
+        return json.loads((results / "summary.json").read_text()).get("dynamics") is not None
+    except (OSError, ValueError):
+        return False
 
 
 def _animate(images: list[np.ndarray], field: str, out: Path) -> Path:

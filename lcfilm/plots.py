@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import logging
+import re
 from pathlib import Path
 
 import numpy as np
@@ -60,5 +61,52 @@ def plot(results: str | Path, directory: str | Path | None = None) -> list[Path]
         fig.savefig(path, dpi=110)
         plt.close(fig)
         written.append(path)
+    history = results / "history.csv"
+    if history.exists():
+        path = plot_history(history, out, summary.get("name", results.name))
+        if path is not None:
+            written.append(path)
     logger.info("wrote %s", ", ".join(str(p) for p in written))
     return written
+
+
+def load_history(path: Path) -> dict[str, np.ndarray]:
+    """history.csv's columns as arrays."""
+    with open(path) as handle:
+        names = handle.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return {name: data[:, k] for k, name in enumerate(names)} if data.size else {name: np.zeros(0) for name in names}
+
+
+def plot_history(path: Path, out: Path, title: str) -> Path | None:
+    """Tip and marker heights, energies and contact force against time (a dynamic run) or step; None when
+    the history has fewer than two rows."""
+    import matplotlib.pyplot as plt
+
+    h = load_history(path)
+    if len(h["step"]) < 2:
+        return None
+    dynamic = np.ptp(h["time"]) > 0
+    x, label = (h["time"], "time (s)") if dynamic else (h["step"], "step")
+    markers = sorted({name[:-2] for name in h if re.fullmatch(r"m\d+_[xyz]", name)}, key=lambda m: int(m[1:]))
+    fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
+    axes[0].plot(x, h["tip_z"], label="tip")
+    for m in markers:
+        axes[0].plot(x, h[f"{m}_z"], label=f"marker {m[1:]}")
+    axes[0].set(xlabel=label, ylabel="height z (mm)")
+    axes[0].legend()
+    total = h["kinetic_energy"] + h["elastic_energy"] + h["gravity_energy"]
+    for name in ("kinetic_energy", "elastic_energy", "gravity_energy"):
+        if np.any(h[name]):
+            axes[1].plot(x, h[name], label=name.replace("_", " "))
+    axes[1].plot(x, total, "k--", label="kinetic + elastic + gravity")
+    axes[1].set(xlabel=label, ylabel="energy (mJ)")
+    axes[1].legend()
+    axes[2].plot(x, h["contact_force"])
+    axes[2].set(xlabel=label, ylabel="contact force (N)")
+    fig.suptitle(f"{title}: history")
+    fig.tight_layout()
+    target = out / "history.png"
+    fig.savefig(target, dpi=110)
+    plt.close(fig)
+    return target

@@ -110,7 +110,7 @@ def sample_points(geometry: Geometry, count: int = SAMPLES_PER_SIDE) -> np.ndarr
 
 def _temperatures(scene: Scene) -> np.ndarray:
     """The programme's temperatures, start and end included (cooling from a hot start bends too)."""
-    return np.linspace(scene.temperature.start, scene.temperature.end, 11)
+    return np.linspace(*scene.temperature.span, 11)
 
 
 def pattern_gradient(scene: Scene, xy: np.ndarray) -> np.ndarray:

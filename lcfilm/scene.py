@@ -18,40 +18,13 @@ from typing import Any
 
 import numpy as np
 
+from ._validate import SceneError, check_keys, finite, point, positive, require, scalars, typed
+from .scene_loads import Contact, Dynamics, Gravity, contact_from_dict, dynamics_from_dict, gravity_from_dict
+
 try:
     import tomllib
 except ModuleNotFoundError:  # Python < 3.11
     import tomli as tomllib  # type: ignore[no-redef]
-
-
-class SceneError(ValueError):
-    """An invalid scene; ``path`` is the dotted key that is wrong."""
-
-    def __init__(self, path: str, message: str):
-        self.path = path
-        super().__init__(f"{path}: {message}" if path else message)
-
-
-def _require(condition: bool, path: str, message: str) -> None:
-    if not condition:
-        raise SceneError(path, message)
-
-
-def _positive(value: float, path: str) -> None:
-    _require(isinstance(value, (int, float)) and math.isfinite(value) and value > 0, path,
-             f"expected a positive number, got {value!r}")
-
-
-def _finite(value: float, path: str) -> None:
-    _require(isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value), path,
-             f"expected a finite number, got {value!r}")
-
-
-def _point(value, path: str) -> tuple[float, float]:
-    _require(isinstance(value, (list, tuple)) and len(value) == 2, path, f"expected [x, y], got {value!r}")
-    for i, v in enumerate(value):
-        _finite(v, f"{path}[{i}]")
-    return (float(value[0]), float(value[1]))
 
 
 # --------------------------------------------------------------------------- tables
@@ -67,13 +40,13 @@ class Table:
     x_name: str = "temperature"
 
     def __post_init__(self):
-        _require(len(self.x) >= 2, self.path, "expected at least two rows")
-        _require(len(self.x) == len(self.values), self.path,
+        require(len(self.x) >= 2, self.path, "expected at least two rows")
+        require(len(self.x) == len(self.values), self.path,
                  f"expected as many values as {self.x_name}s, got {len(self.values)} and {len(self.x)}")
         for i, (t, v) in enumerate(zip(self.x, self.values)):
-            _finite(t, f"{self.path}.{self.x_name}[{i}]")
-            _finite(v, f"{self.path}[{i}]")
-        _require(all(b > a for a, b in zip(self.x, self.x[1:])), self.path,
+            finite(t, f"{self.path}.{self.x_name}[{i}]")
+            finite(v, f"{self.path}[{i}]")
+        require(all(b > a for a, b in zip(self.x, self.x[1:])), self.path,
                  f"expected strictly increasing {self.x_name}s")
 
     def __call__(self, x):
@@ -84,12 +57,12 @@ class Table:
 
 def read_csv_columns(filename: Path, columns: tuple[str, ...], path: str) -> dict[str, tuple[float, ...]]:
     """Read named numeric columns of a CSV file with a header row."""
-    _require(filename.is_file(), path, f"expected a CSV file, {str(filename)!r} does not exist")
+    require(filename.is_file(), path, f"expected a CSV file, {str(filename)!r} does not exist")
     with open(filename, newline="") as handle:
         reader = csv.DictReader(row for row in handle if not row.lstrip().startswith("#"))
         header = [h.strip() for h in (reader.fieldnames or [])]
         missing = [c for c in columns if c not in header]
-        _require(not missing, path, f"CSV {filename.name} lacks columns {missing}; it has {header}")
+        require(not missing, path, f"CSV {filename.name} lacks columns {missing}; it has {header}")
         out: dict[str, list[float]] = {c: [] for c in columns}
         for line, row in enumerate(reader, start=2):
             row = {k.strip(): v for k, v in row.items() if k is not None}
@@ -122,18 +95,18 @@ class Thickness:
 
     def __post_init__(self):
         p = "geometry.thickness"
-        _require(self.kind in ("uniform", "linear", "radial"), f"{p}.kind",
+        require(self.kind in ("uniform", "linear", "radial"), f"{p}.kind",
                  f"expected 'uniform', 'linear' or 'radial', got {self.kind!r}")
         if self.kind == "uniform":
-            _positive(self.value, p)
+            positive(self.value, p)
         elif self.kind == "linear":
-            _positive(self.start, f"{p}.start")
-            _positive(self.end, f"{p}.end")
-            _require(self.start_point != self.end_point, f"{p}.to", "expected 'to' to differ from 'from'")
+            positive(self.start, f"{p}.start")
+            positive(self.end, f"{p}.end")
+            require(self.start_point != self.end_point, f"{p}.to", "expected 'to' to differ from 'from'")
         else:
-            _positive(self.inner, f"{p}.inner")
-            _positive(self.outer, f"{p}.outer")
-            _positive(self.radius, f"{p}.radius")
+            positive(self.inner, f"{p}.inner")
+            positive(self.outer, f"{p}.outer")
+            positive(self.radius, f"{p}.radius")
 
     def _weight(self, x, y):
         if self.kind == "linear":
@@ -171,23 +144,23 @@ class Geometry:
 
     def __post_init__(self):
         p = "geometry"
-        _require(self.shape in ("rectangle", "polygon", "disk", "sector"), f"{p}.shape",
+        require(self.shape in ("rectangle", "polygon", "disk", "sector"), f"{p}.shape",
                  f"expected 'rectangle', 'polygon', 'disk' or 'sector', got {self.shape!r}")
         if self.shape == "rectangle":
-            _positive(self.length, f"{p}.length")
-            _positive(self.width, f"{p}.width")
+            positive(self.length, f"{p}.length")
+            positive(self.width, f"{p}.width")
         elif self.shape == "polygon":
-            _require(len(self.vertices) >= 3, f"{p}.vertices", "expected at least three [x, y] vertices")
-            _require(abs(_polygon_area(self.vertices)) > 0, f"{p}.vertices", "expected a polygon of non-zero area")
+            require(len(self.vertices) >= 3, f"{p}.vertices", "expected at least three [x, y] vertices")
+            require(abs(_polygon_area(self.vertices)) > 0, f"{p}.vertices", "expected a polygon of non-zero area")
             crossing = _first_crossing(self.vertices)
-            _require(crossing is None, f"{p}.vertices", "expected a simple polygon (no edge crossing another), "
+            require(crossing is None, f"{p}.vertices", "expected a simple polygon (no edge crossing another), "
                      f"but edges {crossing} cross")
         else:
-            _positive(self.radius, f"{p}.radius")
+            positive(self.radius, f"{p}.radius")
             if self.shape == "sector":
-                _require(isinstance(self.angle, (int, float)) and 0 < self.angle < 360, f"{p}.angle",
+                require(isinstance(self.angle, (int, float)) and 0 < self.angle < 360, f"{p}.angle",
                          f"expected an angle in (0, 360) degrees, got {self.angle!r}")
-        _require(isinstance(self.thickness, Thickness), f"{p}.thickness", "expected a Thickness")
+        require(isinstance(self.thickness, Thickness), f"{p}.thickness", "expected a Thickness")
 
     def mesh_key(self) -> dict:
         """What the thickness-fraction mesh depends on (not the thickness)."""
@@ -272,11 +245,11 @@ class InPlane:
     function: Callable | None = None  # γ(x, y) in radians, numpy arrays in and out
 
     def __post_init__(self):
-        _require(self.pattern in ("uniform", "azimuthal", "radial", "callable"), "director.in_plane.pattern",
+        require(self.pattern in ("uniform", "azimuthal", "radial", "callable"), "director.in_plane.pattern",
                  f"expected 'uniform', 'azimuthal' or 'radial', got {self.pattern!r}")
-        _finite(self.angle, "director.in_plane.angle")
+        finite(self.angle, "director.in_plane.angle")
         if self.pattern == "callable":
-            _require(callable(self.function), "director.in_plane.function", "expected a callable gamma(x, y)")
+            require(callable(self.function), "director.in_plane.function", "expected a callable gamma(x, y)")
 
 
 @dataclass(frozen=True)
@@ -294,14 +267,14 @@ class Director:
 
     def __post_init__(self):
         p = "director"
-        _require(self.profile in ("uniform", "splay", "twist", "layers"), f"{p}.profile",
+        require(self.profile in ("uniform", "splay", "twist", "layers"), f"{p}.profile",
                  f"expected 'uniform', 'splay' or 'twist', got {self.profile!r}")
         for name in ("tilt", "tilt_bottom", "tilt_top"):
             value = getattr(self, name)
-            _require(isinstance(value, (int, float)) and -90.0 <= value <= 90.0, f"{p}.{name}",
+            require(isinstance(value, (int, float)) and -90.0 <= value <= 90.0, f"{p}.{name}",
                      f"expected a tilt in [-90, 90] degrees, got {value!r}")
         for name in ("angle", "angle_bottom", "angle_top"):
-            _finite(getattr(self, name), f"{p}.{name}")
+            finite(getattr(self, name), f"{p}.{name}")
 
 
 # --------------------------------------------------------------------------- material
@@ -331,26 +304,26 @@ class Material:
 
     def __post_init__(self):
         p = self.path
-        _positive(self.E_parallel, f"{p}.E_parallel")
-        _positive(self.E_perpendicular, f"{p}.E_perpendicular")
-        _finite(self.nu_parallel, f"{p}.nu_parallel")
-        _finite(self.nu_perpendicular, f"{p}.nu_perpendicular")
+        positive(self.E_parallel, f"{p}.E_parallel")
+        positive(self.E_perpendicular, f"{p}.E_perpendicular")
+        finite(self.nu_parallel, f"{p}.nu_parallel")
+        finite(self.nu_perpendicular, f"{p}.nu_perpendicular")
         if self.G_parallel is not None:
-            _positive(self.G_parallel, f"{p}.G_parallel")
-        _finite(self.alpha_parallel, f"{p}.alpha_parallel")
-        _finite(self.alpha_perpendicular, f"{p}.alpha_perpendicular")
-        _finite(self.reference_temperature, f"{p}.reference_temperature")
-        _positive(self.density, f"{p}.density")
-        _require((self.strain_parallel is None) == (self.strain_perpendicular is None), f"{p}.strain_table",
+            positive(self.G_parallel, f"{p}.G_parallel")
+        finite(self.alpha_parallel, f"{p}.alpha_parallel")
+        finite(self.alpha_perpendicular, f"{p}.alpha_perpendicular")
+        finite(self.reference_temperature, f"{p}.reference_temperature")
+        positive(self.density, f"{p}.density")
+        require((self.strain_parallel is None) == (self.strain_perpendicular is None), f"{p}.strain_table",
                  "expected both parallel and perpendicular strain tables, or neither")
-        _require((self.modulus_parallel is None) == (self.modulus_perpendicular is None), f"{p}.modulus_table",
+        require((self.modulus_parallel is None) == (self.modulus_perpendicular is None), f"{p}.modulus_table",
                  "expected both parallel and perpendicular modulus tables, or neither")
         # ν admissibility: the compliance must be positive definite at every tabulated modulus.
-        _require(-1.0 < self.nu_perpendicular < 1.0, f"{p}.nu_perpendicular",
+        require(-1.0 < self.nu_perpendicular < 1.0, f"{p}.nu_perpendicular",
                  f"expected -1 < nu_perpendicular < 1, got {self.nu_perpendicular}")
         for E1, E2 in self._modulus_pairs():
             limit = math.sqrt(0.5 * (1.0 - self.nu_perpendicular) * E1 / E2)
-            _require(abs(self.nu_parallel) < limit, f"{p}.nu_parallel",
+            require(abs(self.nu_parallel) < limit, f"{p}.nu_parallel",
                      f"expected |nu_parallel| < {limit:.4g} for E_parallel={E1:g}, E_perpendicular={E2:g} and "
                      f"nu_perpendicular={self.nu_perpendicular:g} (positive-definite stiffness), "
                      f"got {self.nu_parallel}")
@@ -398,17 +371,17 @@ class Ply:
     def __post_init__(self):
         p = f"layers[{self.index}]"
         if isinstance(self.fraction, Table):
-            _require(self.fraction.x_name == "thickness", f"{p}.fraction",
+            require(self.fraction.x_name == "thickness", f"{p}.fraction",
                      f"expected a table against thickness, got one against {self.fraction.x_name}")
             for i, (h, f) in enumerate(zip(self.fraction.x, self.fraction.values)):
-                _require(h > 0, f"{p}.fraction.thickness[{i}]", f"expected a positive thickness (mm), got {h!r}")
-                _require(0 < f <= 1, f"{p}.fraction[{i}]", f"expected a fraction in (0, 1], got {f!r}")
+                require(h > 0, f"{p}.fraction.thickness[{i}]", f"expected a positive thickness (mm), got {h!r}")
+                require(0 < f <= 1, f"{p}.fraction[{i}]", f"expected a fraction in (0, 1], got {f!r}")
         else:
-            _require(isinstance(self.fraction, (int, float)) and 0 < self.fraction <= 1, f"{p}.fraction",
+            require(isinstance(self.fraction, (int, float)) and 0 < self.fraction <= 1, f"{p}.fraction",
                      f"expected a fraction in (0, 1] or a table against thickness, got {self.fraction!r}")
-        _require(isinstance(self.tilt, (int, float)) and -90 <= self.tilt <= 90, f"{p}.tilt",
+        require(isinstance(self.tilt, (int, float)) and -90 <= self.tilt <= 90, f"{p}.tilt",
                  f"expected a tilt in [-90, 90] degrees, got {self.tilt!r}")
-        _finite(self.angle, f"{p}.angle")
+        finite(self.angle, f"{p}.angle")
 
     def fraction_at(self, thickness):
         """The ply's share of a total thickness (number or numpy array, mm)."""
@@ -424,16 +397,97 @@ class Ply:
 # --------------------------------------------------------------------------- loading, supports, model
 
 
+TEMPERATURE_KINDS = ("uniform", "table", "gradient", "function")
+FIELD_KINDS = ("gradient", "function")  # temperatures that vary over the film
+
+
 @dataclass(frozen=True)
 class Temperature:
+    """The film's temperature.
+
+    - ``uniform``: quasi-static continuation from ``start`` to ``end`` (equal: one static solve).
+    - ``table``: a uniform T against time (``time`` in s, ``value`` in °C, piecewise linear, held after
+      the last point), for dynamics; its start and end are its first and last values.
+    - ``gradient``: linear in the reference plane, ``start`` at point ``from_point`` and ``end`` at
+      ``to_point`` (held beyond them), constant in time.
+    - ``function``: ``function(x, y, z, t)`` of reference coordinates (numpy arrays) and time (the Python
+      API); ``start`` and ``end`` then bound the temperatures it takes (for resolution and checks).
+
+    A field (gradient, function) in a static solve is ramped on from the material's reference
+    temperature; with [dynamics] it acts from the first instant.
+    """
+
     kind: str = "uniform"
     start: float = 20.0
     end: float = 110.0
+    time: tuple[float, ...] = ()
+    value: tuple[float, ...] = ()
+    from_point: tuple[float, float] | None = None
+    to_point: tuple[float, float] | None = None
+    function: Callable | None = None
 
     def __post_init__(self):
-        _require(self.kind == "uniform", "temperature.kind", f"expected 'uniform', got {self.kind!r}")
-        _finite(self.start, "temperature.start")
-        _finite(self.end, "temperature.end")
+        require(self.kind in TEMPERATURE_KINDS, "temperature.kind",
+                f"expected one of {', '.join(TEMPERATURE_KINDS)}, got {self.kind!r}")
+        if self.kind == "table":
+            require(len(self.time) >= 1 and len(self.time) == len(self.value), "temperature.time",
+                    f"expected as many times as values (at least one), got {len(self.time)} and {len(self.value)}")
+            for i, (t, v) in enumerate(zip(self.time, self.value)):
+                finite(t, f"temperature.time[{i}]")
+                finite(v, f"temperature.value[{i}]")
+            require(all(b > a for a, b in zip(self.time, self.time[1:])), "temperature.time",
+                    "expected strictly increasing times")
+            require(self.time[0] == 0.0, "temperature.time[0]", f"expected 0 (the run's start), got {self.time[0]!r}")
+            # Derived, so that everything that samples the programme (resolution, checks) sees the table's.
+            object.__setattr__(self, "start", float(self.value[0]))
+            object.__setattr__(self, "end", float(self.value[-1]))
+        else:
+            require(not self.time and not self.value, "temperature.time", "only kind = 'table' takes time and value")
+        if self.kind == "gradient":
+            for name in ("from_point", "to_point"):
+                require(getattr(self, name) is not None, f"temperature.{name.split('_')[0]}",
+                        "required for kind = 'gradient': a point [x, y] of the reference plane")
+            require(self.from_point != self.to_point, "temperature.to", "expected a point other than 'from'")
+        else:
+            require(self.from_point is None and self.to_point is None, "temperature.from",
+                    "only kind = 'gradient' takes from and to")
+        require((self.function is not None) == (self.kind == "function"), "temperature.function",
+                "kind = 'function' takes a Python callable T(x, y, z, t), and only it")
+        if self.function is not None:
+            require(callable(self.function), "temperature.function", "expected a callable T(x, y, z, t)")
+        finite(self.start, "temperature.start")
+        finite(self.end, "temperature.end")
+
+    @property
+    def is_field(self) -> bool:
+        return self.kind in FIELD_KINDS
+
+    @property
+    def span(self) -> tuple[float, float]:
+        """The lowest and highest temperatures of the programme."""
+        values = (self.start, self.end, *self.value)
+        return min(values), max(values)
+
+    def at(self, time: float) -> float:
+        """The uniform temperature at time t (s): the table's, or ``start`` (a uniform one has no time)."""
+        if self.kind == "table":
+            return float(np.interp(time, self.time, self.value))
+        return self.start
+
+    def field(self, points: np.ndarray, time: float) -> np.ndarray:
+        """Temperatures at reference points (n, 3) at time t (s)."""
+        points = np.asarray(points, dtype=float)
+        if self.kind == "gradient":
+            a, b = np.array(self.from_point), np.array(self.to_point)
+            share = np.clip((points[:, :2] - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
+            return self.start + share * (self.end - self.start)
+        if self.kind == "function":
+            values = np.asarray(self.function(points[:, 0], points[:, 1], points[:, 2], time), dtype=float)
+            values = np.broadcast_to(values, (len(points),)).copy()
+            if not np.all(np.isfinite(values)):
+                raise SceneError("temperature.function", f"returned a non-finite temperature at t = {time:g} s")
+            return values
+        return np.full(len(points), self.at(time))
 
 
 @dataclass(frozen=True)
@@ -441,7 +495,7 @@ class Supports:
     clamp: str = "x-min"
 
     def __post_init__(self):
-        _require(self.clamp in ("x-min", "x-max", "x-both", "none"), "supports.clamp",
+        require(self.clamp in ("x-min", "x-max", "x-both", "none"), "supports.clamp",
                  f"expected 'x-min', 'x-max', 'x-both' or 'none', got {self.clamp!r}")
 
 
@@ -464,21 +518,21 @@ class Model:
     quadrature_degree: int | None = None
 
     def __post_init__(self):
-        _require(self.fidelity in FIDELITIES, "model.fidelity",
+        require(self.fidelity in FIDELITIES, "model.fidelity",
                  f"expected one of {', '.join(FIDELITIES)}, got {self.fidelity!r}")
-        _require(self.kind in MODEL_KINDS, "model.kind", f"expected one of {', '.join(MODEL_KINDS)}, got {self.kind!r}")
+        require(self.kind in MODEL_KINDS, "model.kind", f"expected one of {', '.join(MODEL_KINDS)}, got {self.kind!r}")
         if self.size is not None:
-            _positive(self.size, "model.size")
+            positive(self.size, "model.size")
         if self.size_across is not None:
-            _positive(self.size_across, "model.size_across")
+            positive(self.size_across, "model.size_across")
         for name in ("cells_through_thickness", "degree", "quadrature_degree"):
             value = getattr(self, name)
             if value is not None:
-                _require(isinstance(value, int) and not isinstance(value, bool) and value >= 1,
+                require(isinstance(value, int) and not isinstance(value, bool) and value >= 1,
                          f"model.{name}", f"expected a whole number >= 1, got {value!r}")
         if self.degree is not None:
-            _require(self.degree in (1, 2, 3), "model.degree", f"expected 1, 2 or 3, got {self.degree}")
-        _require(self.cell in ("hexahedron", "tetrahedron"), "model.cell",
+            require(self.degree in (1, 2, 3), "model.degree", f"expected 1, 2 or 3, got {self.degree}")
+        require(self.cell in ("hexahedron", "tetrahedron"), "model.cell",
                  f"expected 'hexahedron' or 'tetrahedron', got {self.cell!r}")
 
 
@@ -505,19 +559,19 @@ class Solver:
     petsc_options: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self):
-        _require(self.method in ("auto", "steps", "arc-length"), "solver.method",
+        require(self.method in ("auto", "steps", "arc-length"), "solver.method",
                  f"expected 'auto', 'steps' or 'arc-length', got {self.method!r}")
         for name in ("initial_step", "min_step", "max_step", "switch_step", "rtol", "atol", "stol"):
-            _positive(getattr(self, name), f"solver.{name}")
-        _require(self.min_step <= self.initial_step <= self.max_step, "solver.initial_step",
+            positive(getattr(self, name), f"solver.{name}")
+        require(self.min_step <= self.initial_step <= self.max_step, "solver.initial_step",
                  "expected min_step <= initial_step <= max_step")
         for name in ("max_iterations", "target_iterations"):
             value = getattr(self, name)
-            _require(isinstance(value, int) and value >= 1, f"solver.{name}",
+            require(isinstance(value, int) and value >= 1, f"solver.{name}",
                      f"expected an integer >= 1, got {value!r}")
-        _require(self.stress_predictor in ("mixed", "displacement"), "solver.stress_predictor",
+        require(self.stress_predictor in ("mixed", "displacement"), "solver.stress_predictor",
                  f"expected 'mixed' or 'displacement', got {self.stress_predictor!r}")
-        _require(self.stability in ("auto", "on", "off"), "solver.stability",
+        require(self.stability in ("auto", "on", "off"), "solver.stability",
                  f"expected 'auto', 'on' or 'off', got {self.stability!r}")
 
 
@@ -531,6 +585,8 @@ class Output:
     # "first" / "last" / "all"; coloured by picture_field.
     pictures: tuple = ()
     picture_field: str = "curvature"
+    markers: tuple[tuple[float, float], ...] = ()  # reference points (x, y), tracked at mid-thickness
+    checkpoint_every: int = 50  # dynamics: steps between restart checkpoints
 
     def __post_init__(self):
         from .pictures import FIELDS
@@ -538,14 +594,16 @@ class Output:
         for i, item in enumerate(self.pictures):
             ok = item in ("first", "last", "all") or (isinstance(item, (int, float)) and not isinstance(item, bool)
                                                       and math.isfinite(item))
-            _require(ok, f"output.pictures[{i}]", f"expected a temperature or 'first', 'last', 'all', got {item!r}")
-        _require(self.picture_field in FIELDS, "output.picture_field",
+            require(ok, f"output.pictures[{i}]", f"expected a temperature or 'first', 'last', 'all', got {item!r}")
+        require(self.picture_field in FIELDS, "output.picture_field",
                  f"expected one of {', '.join(FIELDS)}, got {self.picture_field!r}")
-        _require(not self.pictures or self.vtk, "output.pictures", "pictures are made from the VTU frames: "
+        require(not self.pictures or self.vtk, "output.pictures", "pictures are made from the VTU frames: "
                  "expected vtk = true")
-        _require(isinstance(self.every, int) and self.every >= 1, "output.every",
+        require(isinstance(self.checkpoint_every, int) and self.checkpoint_every >= 1, "output.checkpoint_every",
+                f"expected an integer >= 1, got {self.checkpoint_every!r}")
+        require(isinstance(self.every, int) and self.every >= 1, "output.every",
                  f"expected an integer >= 1, got {self.every!r}")
-        _require(isinstance(self.centerline_points, int) and self.centerline_points >= 3,
+        require(isinstance(self.centerline_points, int) and self.centerline_points >= 3,
                  "output.centerline_points", f"expected an integer >= 3, got {self.centerline_points!r}")
 
 
@@ -561,19 +619,37 @@ class Scene:
     model: Model = field(default_factory=Model)
     solver: Solver = field(default_factory=Solver)
     output: Output = field(default_factory=Output)
+    gravity: Gravity | None = None  # none: no body force in the model
+    contact: Contact | None = None  # none: no plate
+    dynamics: Dynamics | None = None  # none: quasi-static
 
     def __post_init__(self):
-        _require(isinstance(self.name, str) and self.name.strip() != "", "name", "expected a non-empty string")
+        require(isinstance(self.name, str) and self.name.strip() != "", "name", "expected a non-empty string")
+        if self.dynamics is not None:
+            require(self.temperature.kind != "uniform" or self.temperature.start == self.temperature.end,
+                    "temperature", "with [dynamics], the temperature is a function of time: expected kind = "
+                    "'table' (time, value), a field, or a uniform one with start == end")
+        else:
+            require(self.temperature.kind != "table", "temperature.kind", "a table against time needs [dynamics]")
+        free = self.supports.clamp == "none" and self.dynamics is None
+        # A static free film is held by contact and gravity together: the plate holds it against its
+        # weight (in-plane rigid motion is removed by point constraints).
+        if free and self.gravity is not None:
+            require(self.contact is not None, "gravity", "a free film (supports.clamp = 'none') under gravity "
+                    "needs [contact] (a plate to rest on) or a clamp: a static solve has no equilibrium otherwise")
+        if free and self.contact is not None:
+            require(self.gravity is not None, "contact", "a free film on a plate needs [gravity] to hold it "
+                    "there: a static solve has no equilibrium otherwise")
         if self.layers:
             # Piecewise-linear fractions: their sum is linear between the union of breakpoints.
             breakpoints = sorted({h for p in self.layers for h in p.thickness_breakpoints}) or [1.0]
             for h in breakpoints:
                 total = sum(p.fraction_at(h) for p in self.layers)
                 where = f" at thickness {h:g} mm" if self.varying_ply_fractions else ""
-                _require(abs(total - 1.0) < 1e-9, "layers", f"expected ply fractions summing to 1{where}, "
+                require(abs(total - 1.0) < 1e-9, "layers", f"expected ply fractions summing to 1{where}, "
                          f"got {total:.12g}")
         else:
-            _require(self.director.profile != "layers", "layers", "profile 'layers' needs [[layers]]")
+            require(self.director.profile != "layers", "layers", "profile 'layers' needs [[layers]]")
 
     @property
     def varying_ply_fractions(self) -> bool:
@@ -612,76 +688,51 @@ class Scene:
 
 # --------------------------------------------------------------------------- dict → dataclasses
 
-_TYPES = {float: (int, float), int: (int,), str: (str,), bool: (bool,)}
-
-
-def _check_keys(data: dict, allowed, path: str) -> None:
-    _require(isinstance(data, dict), path or "scene", f"expected a table, got {type(data).__name__}")
-    for key in data:
-        if key not in allowed:
-            where = f"{path}.{key}" if path else key
-            raise SceneError(where, f"unknown key; expected one of: {', '.join(sorted(allowed))}")
-
-
-def _typed(data: dict, key: str, kind, path: str, default=None):
-    if key not in data:
-        return default
-    value = data[key]
-    where = f"{path}.{key}" if path else key
-    ok = isinstance(value, _TYPES[kind]) and not (kind is not bool and isinstance(value, bool))
-    _require(ok, where, f"expected {kind.__name__ if kind is not float else 'a number'}, got {value!r}")
-    return float(value) if kind is float else value
-
-
-def _scalars(data: dict, spec: dict, path: str) -> dict:
-    return {name: _typed(data, name, kind, path) for name, kind in spec.items() if name in data}
-
-
 def _thickness(value, path: str) -> Thickness:
     if isinstance(value, (int, float)) and not isinstance(value, bool):
-        _positive(value, path)
+        positive(value, path)
         return Thickness(kind="uniform", value=float(value))
-    _check_keys(value, {"kind", "value", "start", "end", "from", "to", "center", "inner", "outer", "radius"}, path)
-    kind = _typed(value, "kind", str, path, "uniform")
-    kwargs = _scalars(value, {"value": float, "start": float, "end": float, "inner": float, "outer": float,
+    check_keys(value, {"kind", "value", "start", "end", "from", "to", "center", "inner", "outer", "radius"}, path)
+    kind = typed(value, "kind", str, path, "uniform")
+    kwargs = scalars(value, {"value": float, "start": float, "end": float, "inner": float, "outer": float,
                               "radius": float}, path)
     if "from" in value:
-        kwargs["start_point"] = _point(value["from"], f"{path}.from")
+        kwargs["start_point"] = point(value["from"], f"{path}.from")
     if "to" in value:
-        kwargs["end_point"] = _point(value["to"], f"{path}.to")
+        kwargs["end_point"] = point(value["to"], f"{path}.to")
     if "center" in value:
-        kwargs["center"] = _point(value["center"], f"{path}.center")
+        kwargs["center"] = point(value["center"], f"{path}.center")
     required = {"uniform": ("value",), "linear": ("start", "end", "from", "to"),
                 "radial": ("inner", "outer", "radius")}.get(kind, ())
     for key in required:
-        _require(key in value, f"{path}.{key}", f"required for kind = {kind!r}")
+        require(key in value, f"{path}.{key}", f"required for kind = {kind!r}")
     return Thickness(kind=kind, **kwargs)
 
 
 def _geometry(data: dict) -> Geometry:
     p = "geometry"
-    _check_keys(data, {"shape", "length", "width", "vertices", "radius", "angle", "thickness"}, p)
-    kwargs = _scalars(data, {"shape": str, "length": float, "width": float, "radius": float, "angle": float}, p)
+    check_keys(data, {"shape", "length", "width", "vertices", "radius", "angle", "thickness"}, p)
+    kwargs = scalars(data, {"shape": str, "length": float, "width": float, "radius": float, "angle": float}, p)
     if "vertices" in data:
-        _require(isinstance(data["vertices"], list), f"{p}.vertices", "expected a list of [x, y]")
-        kwargs["vertices"] = tuple(_point(v, f"{p}.vertices[{i}]") for i, v in enumerate(data["vertices"]))
-    _require("thickness" in data, f"{p}.thickness", "required: a number (mm) or a thickness table")
+        require(isinstance(data["vertices"], list), f"{p}.vertices", "expected a list of [x, y]")
+        kwargs["vertices"] = tuple(point(v, f"{p}.vertices[{i}]") for i, v in enumerate(data["vertices"]))
+    require("thickness" in data, f"{p}.thickness", "required: a number (mm) or a thickness table")
     kwargs["thickness"] = _thickness(data["thickness"], f"{p}.thickness")
     return Geometry(**kwargs)
 
 
 def _director(data: dict) -> Director:
     p = "director"
-    _check_keys(data, {"profile", "tilt", "angle", "tilt_bottom", "tilt_top", "angle_bottom", "angle_top",
+    check_keys(data, {"profile", "tilt", "angle", "tilt_bottom", "tilt_top", "angle_bottom", "angle_top",
                        "in_plane"}, p)
-    kwargs = _scalars(data, {"profile": str, "tilt": float, "angle": float, "tilt_bottom": float, "tilt_top": float,
+    kwargs = scalars(data, {"profile": str, "tilt": float, "angle": float, "tilt_bottom": float, "tilt_top": float,
                              "angle_bottom": float, "angle_top": float}, p)
     if "in_plane" in data:
         q = f"{p}.in_plane"
-        _check_keys(data["in_plane"], {"pattern", "angle", "center"}, q)
-        ip = _scalars(data["in_plane"], {"pattern": str, "angle": float}, q)
+        check_keys(data["in_plane"], {"pattern", "angle", "center"}, q)
+        ip = scalars(data["in_plane"], {"pattern": str, "angle": float}, q)
         if "center" in data["in_plane"]:
-            ip["center"] = _point(data["in_plane"]["center"], f"{q}.center")
+            ip["center"] = point(data["in_plane"]["center"], f"{q}.center")
         kwargs["in_plane"] = InPlane(**ip)
     return Director(**kwargs)
 
@@ -691,16 +742,16 @@ def _table(value, path: str, base: Path, column: str, x_name: str = "temperature
     header row: 'file.csv' (columns <x_name> and <column>) or {file = "file.csv", column = "name"}."""
     if isinstance(value, str):
         value = {"file": value}
-    _require(isinstance(value, dict), path, f"expected a table, a CSV file name or a number, got {value!r}")
+    require(isinstance(value, dict), path, f"expected a table, a CSV file name or a number, got {value!r}")
     if "file" in value:
-        _check_keys(value, {"file", "column"}, path)
-        file = _typed(value, "file", str, path)
-        column = _typed(value, "column", str, path, column)
+        check_keys(value, {"file", "column"}, path)
+        file = typed(value, "file", str, path)
+        column = typed(value, "column", str, path, column)
         cols = read_csv_columns(base / file, (x_name, column), path)
         return Table(cols[x_name], cols[column], path=path, x_name=x_name)
-    _check_keys(value, {x_name, "value"}, path)
+    check_keys(value, {x_name, "value"}, path)
     for key in (x_name, "value"):
-        _require(isinstance(value.get(key), list) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+        require(isinstance(value.get(key), list) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
                                                           for v in value.get(key, [])),
                  f"{path}.{key}", "expected a list of numbers")
     return Table(tuple(float(t) for t in value[x_name]), tuple(float(v) for v in value["value"]), path=path,
@@ -715,8 +766,8 @@ _MATERIAL_TABLES = {"strain_parallel": "strain_parallel", "strain_perpendicular"
 
 
 def _material(data: dict, path: str, base: Path, parent: Material | None = None) -> Material:
-    _check_keys(data, set(_MATERIAL_SCALARS) | set(_MATERIAL_TABLES), path)
-    kwargs: dict[str, Any] = _scalars(data, _MATERIAL_SCALARS, path)
+    check_keys(data, set(_MATERIAL_SCALARS) | set(_MATERIAL_TABLES), path)
+    kwargs: dict[str, Any] = scalars(data, _MATERIAL_SCALARS, path)
     for key, column in _MATERIAL_TABLES.items():
         if key in data:
             kwargs[key] = _table(data[key], f"{path}.{key}", base, column)
@@ -734,13 +785,13 @@ def _fraction(value, path: str, base: Path) -> float | Table:
 
 
 def _layers(items, base: Path, material: Material) -> tuple[Ply, ...]:
-    _require(isinstance(items, list) and items, "layers", "expected an array of tables [[layers]]")
+    require(isinstance(items, list) and items, "layers", "expected an array of tables [[layers]]")
     plies = []
     for i, item in enumerate(items):
         p = f"layers[{i}]"
-        _check_keys(item, {"fraction", "tilt", "angle", "material"}, p)
-        _require("fraction" in item, f"{p}.fraction", "required: the ply's share of the thickness")
-        kwargs = _scalars(item, {"tilt": float, "angle": float}, p)
+        check_keys(item, {"fraction", "tilt", "angle", "material"}, p)
+        require("fraction" in item, f"{p}.fraction", "required: the ply's share of the thickness")
+        kwargs = scalars(item, {"tilt": float, "angle": float}, p)
         kwargs["fraction"] = _fraction(item["fraction"], f"{p}.fraction", base)
         if "material" in item:
             kwargs["material"] = _material(item["material"], f"{p}.material", base, parent=material)
@@ -748,56 +799,83 @@ def _layers(items, base: Path, material: Material) -> tuple[Ply, ...]:
     return tuple(plies)
 
 
+def _temperature(data: dict) -> Temperature:
+    p = "temperature"
+    check_keys(data, {"kind", "start", "end", "time", "value", "from", "to"}, p)
+    kwargs = scalars(data, {"kind": str, "start": float, "end": float}, p)
+    require(kwargs.get("kind") != "function", f"{p}.kind", "'function' is for the Python API (a callable); in "
+            "a scene file, expected one of uniform, table, gradient")
+    for key in ("from", "to"):
+        if key in data:
+            kwargs[f"{key}_point"] = point(data[key], f"{p}.{key}")
+    if kwargs.get("kind") == "table":
+        for key in ("start", "end"):
+            require(key not in data, f"{p}.{key}", "a table's start and end are its first and last values")
+    for key in ("time", "value"):
+        if key in data:
+            values = data[key]
+            require(isinstance(values, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                     for v in values), f"{p}.{key}", "expected a list of numbers")
+            kwargs[key] = tuple(float(v) for v in values)
+    return Temperature(**kwargs)
+
+
 def _model(data: dict) -> Model:
     p = "model"
-    _check_keys(data, {"fidelity", "kind", "size", "size_across", "cells_through_thickness", "degree", "cell",
+    check_keys(data, {"fidelity", "kind", "size", "size_across", "cells_through_thickness", "degree", "cell",
                        "quadrature_degree"}, p)
-    kwargs = _scalars(data, {"fidelity": str, "kind": str, "size": float, "size_across": float,
+    kwargs = scalars(data, {"fidelity": str, "kind": str, "size": float, "size_across": float,
                              "cells_through_thickness": int, "degree": int, "cell": str, "quadrature_degree": int}, p)
     return Model(**kwargs)
 
 
 def _solver(data: dict) -> Solver:
     p = "solver"
-    _check_keys(data, {"method", "initial_step", "min_step", "max_step", "switch_step", "max_iterations",
+    check_keys(data, {"method", "initial_step", "min_step", "max_step", "switch_step", "max_iterations",
                        "target_iterations", "rtol", "atol", "stol", "stress_predictor", "stability",
                        "petsc_options"}, p)
-    kwargs = _scalars(data, {"method": str, "initial_step": float, "min_step": float, "max_step": float,
+    kwargs = scalars(data, {"method": str, "initial_step": float, "min_step": float, "max_step": float,
                              "switch_step": float,
                              "max_iterations": int, "target_iterations": int, "rtol": float, "atol": float,
                              "stol": float,
                              "stress_predictor": str, "stability": str}, p)
     if "petsc_options" in data:
         options = data["petsc_options"]
-        _check_keys(options, set(options) if isinstance(options, dict) else set(), f"{p}.petsc_options")
+        check_keys(options, set(options) if isinstance(options, dict) else set(), f"{p}.petsc_options")
         kwargs["petsc_options"] = tuple((str(k), str(v)) for k, v in options.items())
     return Solver(**kwargs)
 
 
 def _output(data: dict) -> Output:
     p = "output"
-    _check_keys(data, {"every", "centerline", "centerline_points", "vtk", "pictures", "picture_field"}, p)
-    kwargs = _scalars(data, {"every": int, "centerline_points": int, "vtk": bool, "picture_field": str}, p)
+    check_keys(data, {"every", "centerline", "centerline_points", "vtk", "pictures", "picture_field", "markers",
+                       "checkpoint_every"}, p)
+    kwargs = scalars(data, {"every": int, "centerline_points": int, "vtk": bool, "picture_field": str,
+                            "checkpoint_every": int}, p)
     if "pictures" in data:
         pictures = data["pictures"]
-        _require(isinstance(pictures, list), f"{p}.pictures", "expected a list of temperatures or 'last'")
+        require(isinstance(pictures, list), f"{p}.pictures", "expected a list of temperatures or 'last'")
         kwargs["pictures"] = tuple(pictures)
+    if "markers" in data:
+        markers = data["markers"]
+        require(isinstance(markers, list), f"{p}.markers", "expected a list of [x, y] points")
+        kwargs["markers"] = tuple(point(m, f"{p}.markers[{i}]") for i, m in enumerate(markers))
     if "centerline" in data:
         line = data["centerline"]
-        _require(isinstance(line, list) and len(line) == 2, f"{p}.centerline", "expected [[x0, y0], [x1, y1]]")
-        kwargs["centerline"] = (_point(line[0], f"{p}.centerline[0]"), _point(line[1], f"{p}.centerline[1]"))
+        require(isinstance(line, list) and len(line) == 2, f"{p}.centerline", "expected [[x0, y0], [x1, y1]]")
+        kwargs["centerline"] = (point(line[0], f"{p}.centerline[0]"), point(line[1], f"{p}.centerline[1]"))
     return Output(**kwargs)
 
 
 def scene_from_dict(data: dict, base: Path = Path(".")) -> Scene:
     """Build a Scene from parsed TOML, checking every key and type."""
     sections = {"name", "geometry", "director", "layers", "material", "temperature", "supports", "model", "solver",
-                "output"}
-    _check_keys(data, sections, "")
+                "output", "gravity", "contact", "dynamics"}
+    check_keys(data, sections, "")
     kwargs: dict[str, Any] = {}
     if "name" in data:
-        kwargs["name"] = _typed(data, "name", str, "")
-    _require("geometry" in data, "geometry", "required section [geometry] is missing")
+        kwargs["name"] = typed(data, "name", str, "")
+    require("geometry" in data, "geometry", "required section [geometry] is missing")
     kwargs["geometry"] = _geometry(data["geometry"])
     material = _material(data.get("material", {}), "material", base)
     kwargs["material"] = material
@@ -805,26 +883,23 @@ def scene_from_dict(data: dict, base: Path = Path(".")) -> Scene:
         kwargs["layers"] = _layers(data["layers"], base, material)
         director = _director(data.get("director", {}))
         extra = set(data.get("director", {})) - {"in_plane", "profile"}
-        _require(not extra, f"director.{sorted(extra)[0]}" if extra else "director",
+        require(not extra, f"director.{sorted(extra)[0]}" if extra else "director",
                  "with [[layers]], [director] holds only in_plane (each ply has its own tilt and angle)")
-        _require(director.profile in ("uniform", "layers") or "profile" not in data.get("director", {}),
+        require(director.profile in ("uniform", "layers") or "profile" not in data.get("director", {}),
                  "director.profile", "with [[layers]], expected no profile (or 'layers')")
         kwargs["director"] = replace(director, profile="layers")
     else:
         kwargs["director"] = _director(data.get("director", {}))
     if "temperature" in data:
-        _check_keys(data["temperature"], {"kind", "start", "end"}, "temperature")
-        kwargs["temperature"] = Temperature(**_scalars(data["temperature"], {"kind": str, "start": float,
-                                                                                "end": float}, "temperature"))
+        kwargs["temperature"] = _temperature(data["temperature"])
     if "supports" in data:
-        _check_keys(data["supports"], {"clamp"}, "supports")
-        kwargs["supports"] = Supports(**_scalars(data["supports"], {"clamp": str}, "supports"))
-    if "model" in data:
-        kwargs["model"] = _model(data["model"])
-    if "solver" in data:
-        kwargs["solver"] = _solver(data["solver"])
-    if "output" in data:
-        kwargs["output"] = _output(data["output"])
+        check_keys(data["supports"], {"clamp"}, "supports")
+        kwargs["supports"] = Supports(**scalars(data["supports"], {"clamp": str}, "supports"))
+    readers = {"model": _model, "solver": _solver, "output": _output, "gravity": gravity_from_dict,
+               "contact": contact_from_dict, "dynamics": dynamics_from_dict}
+    for key, read in readers.items():
+        if key in data:
+            kwargs[key] = read(data[key])
     return Scene(**kwargs)
 
 

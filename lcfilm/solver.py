@@ -134,7 +134,7 @@ class NewtonSolver:
         else:
             # Later iterations: the stress the previous iterate's linearised strain predicts, at the
             # iterate's temperature (which moves during arc-length continuation).
-            problem.set_stress_temperature(problem.temperature)
+            problem.set_stress_temperature(problem.temperature_state)
             self.x_last.copy(base)
         problem.u_base.x.scatter_forward()
         x.copy(self.x_last)
@@ -144,7 +144,7 @@ class NewtonSolver:
         self.timings["jacobian"] += time.perf_counter() - tick
 
     # ------------------------------------------------------------------ solve
-    def solve(self, start_temperature: float) -> SolveReport:
+    def solve(self, start_temperature) -> SolveReport:
         """Newton from the current ``u`` (the last converged state) at the problem's temperature.
 
         ``start_temperature`` is the temperature of that converged state: the mixed Newton's first
@@ -161,10 +161,10 @@ class NewtonSolver:
         norm = self.snes.getFunctionNorm()
         self._to_function(self.x)
         if self.mixed:
-            problem.set_stress_temperature(problem.temperature)
+            problem.set_stress_temperature(problem.temperature_state)
         return SolveReport(converged=reason > 0, iterations=iterations, reason=reason, residual_norm=norm)
 
-    def begin_step(self, start_temperature: float) -> None:
+    def begin_step(self, start_temperature) -> None:
         """Start a continuation step from the converged ``u`` at ``start_temperature``."""
         problem = self.problem
         _compat.petsc_vec(problem.u).copy(_compat.petsc_vec(problem.u_base))

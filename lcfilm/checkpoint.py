@@ -1,0 +1,65 @@
+"""Restart checkpoints of a dynamic run: the state (u, v, a on every rank, t, Δt) and the step records.
+
+Written every ``output.checkpoint_every`` steps (and at the start) into ``DIR/checkpoint/``: each rank
+saves its arrays under a new index, then rank 0 replaces ``checkpoint.json`` atomically and removes the
+previous index's files, so a run killed at any instant leaves one complete checkpoint. A resumed run
+needs the same number of ranks (the arrays are each rank's own part of the vectors).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+from mpi4py import MPI
+
+from .output import write_json_atomic
+
+ARRAYS = ("u", "v", "a")
+
+
+class CheckpointError(RuntimeError):
+    """A checkpoint that cannot be resumed here (missing, other ranks, another scene)."""
+
+
+def scene_fingerprint(scene) -> str:
+    """A digest of the scene's dataclasses: a resumed run must solve the scene it was started with."""
+    return hashlib.sha256(repr(scene).encode()).hexdigest()[:16]
+
+
+def write(directory: Path, comm: MPI.Comm, state: dict, records: list[dict], index: int, scene) -> None:
+    folder = Path(directory) / "checkpoint"
+    if comm.rank == 0:
+        folder.mkdir(parents=True, exist_ok=True)
+    comm.barrier()
+    np.savez(folder / f"state-{index:06d}-rank{comm.rank}.npz", **{k: state[k] for k in ARRAYS})
+    comm.barrier()  # every rank's arrays are on disk before the index points at them
+    if comm.rank == 0:
+        meta = {"index": index, "ranks": comm.size, "time": state["time"], "time_step": state["step"],
+                "scene": scene_fingerprint(scene), "steps": records}
+        write_json_atomic(folder / "checkpoint.json", meta)
+        for old in folder.glob("state-*.npz"):
+            if not old.name.startswith(f"state-{index:06d}-"):
+                os.remove(old)
+    comm.barrier()
+
+
+def read(directory: Path, comm: MPI.Comm, scene) -> tuple[dict, list[dict]]:
+    """(state, step records) of the last checkpoint in a results directory."""
+    folder = Path(directory) / "checkpoint"
+    try:
+        meta = json.loads((folder / "checkpoint.json").read_text())
+    except FileNotFoundError:
+        raise CheckpointError(f"{directory}: no checkpoint to resume (checkpoint/checkpoint.json is missing)") from None
+    if meta["ranks"] != comm.size:
+        raise CheckpointError(f"{directory}: the checkpoint was written on {meta['ranks']} rank(s); resume it on "
+                              f"as many (mpirun -n {meta['ranks']}), not {comm.size}")
+    if meta["scene"] != scene_fingerprint(scene):
+        raise CheckpointError(f"{directory}: the checkpoint is of another scene (or the scene file changed)")
+    with np.load(folder / f"state-{meta['index']:06d}-rank{comm.rank}.npz") as data:
+        state = {k: data[k].copy() for k in ARRAYS}
+    state["time"], state["step"] = meta["time"], meta["time_step"]
+    return state, meta["steps"]

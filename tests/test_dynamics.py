@@ -1,0 +1,218 @@
+"""Inertia against known answers (issue 9): a cantilever's free vibration and its energy, a strip dropped
+onto the plate, restart from a checkpoint, two ranks."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+import tomllib
+from conftest import lcfilm_command, mpirun, run_cli
+
+from lcfilm.api import solve
+from lcfilm.checkpoint import CheckpointError
+from lcfilm.physics.inertia import alpha_parameters
+from lcfilm.scene import Scene, SceneError, Temperature, scene_from_dict
+from lcfilm.scene_loads import Dynamics
+
+L, H, E, RHO = 10.0, 0.05, 1000.0, 1.2e-9
+# Euler–Bernoulli: ω1 = λ1² √(EI / (ρA L⁴)) per unit width, λ1 = 1.8751 (clamped–free).
+PERIOD = 2.0 * np.pi / (1.87510407**2 * np.sqrt((E * H**3 / 12.0) / (RHO * H * L**4)))
+
+# A bilayer cantilever (equal moduli) whose temperature rises by 0.1 K in 0.1 ms (a 135th of its
+# first period): it then swings about its new, slightly curled equilibrium (amplitude 0.5 % of L).
+VIBRATING = f"""
+name = "vibrating cantilever"
+[geometry]
+length = {L}
+width = 1.0
+thickness = {H}
+[[layers]]
+fraction = 0.5
+tilt = 90.0
+[[layers]]
+fraction = 0.5
+tilt = 0.0
+[temperature]
+kind = "table"
+time = [0.0, 1.0e-4, 1.0]
+value = [20.0, 20.1, 20.1]
+[dynamics]
+end_time = {10.25 * PERIOD}
+time_step = 1.0e-5
+max_step = {PERIOD / 40}
+rho_infinity = 1.0
+[model]
+fidelity = "balanced"
+"""
+
+# A flat strip 0.5 mm above the plate, let go.
+DROPPED = """
+name = "dropped strip"
+[geometry]
+length = 10.0
+width = 1.0
+thickness = 0.05
+[material]
+alpha_parallel = 0.0
+alpha_perpendicular = 0.0
+[temperature]
+start = 20.0
+end = 20.0
+[supports]
+clamp = "none"
+[gravity]
+[contact]
+plane = -0.5
+[dynamics]
+end_time = {end_time}
+time_step = 2e-4
+[model]
+fidelity = "fast"
+[output]
+checkpoint_every = 10
+markers = [[5.0, 0.0]]
+"""
+
+
+def _scene(text: str) -> Scene:
+    return scene_from_dict(tomllib.loads(text))
+
+
+@pytest.fixture(scope="module")
+def vibration():
+    return solve(_scene(VIBRATING))
+
+
+def _upward_crossings(t: np.ndarray, z: np.ndarray) -> np.ndarray:
+    return np.array([t[i] - z[i] * (t[i + 1] - t[i]) / (z[i + 1] - z[i])
+                     for i in range(len(z) - 1) if z[i] < 0.0 <= z[i + 1]])
+
+
+def test_cantilever_swings_at_its_euler_bernoulli_period(vibration):
+    assert vibration.completed, vibration.message
+    steps = vibration.steps
+    t = np.array([s["time"] for s in steps])
+    z = np.array([s["tip"][2] for s in steps])
+    swinging = t > 0.5 * PERIOD
+    centre = 0.5 * (z[swinging].max() + z[swinging].min())
+    crossings = _upward_crossings(t[swinging], z[swinging] - centre)
+    assert len(crossings) >= 9
+    period = np.diff(crossings).mean()
+    assert period == pytest.approx(PERIOD, rel=0.01)
+    assert 1e-3 * L < z[swinging].ptp() / 2 < 1e-2 * L  # small: the linear answer holds
+
+
+def test_energy_is_conserved_without_dissipation(vibration):
+    steps = [s for s in vibration.steps if s["time"] > 2e-4]  # after the temperature has settled
+    total = np.array([s["total_energy"] for s in steps])
+    kinetic = max(s["kinetic_energy"] for s in steps)
+    # Drift over ten periods relative to the energy that swings between kinetic and elastic.
+    assert np.abs(total - total[0]).max() < 5e-3 * kinetic
+    assert vibration.dynamics["energy_growth"] < 1e-3
+
+
+def test_dropped_strip_never_passes_through_the_plate_nor_gains_energy():
+    result = solve(_scene(DROPPED.format(end_time=0.03)))
+    assert result.completed, result.message
+    steps = result.steps
+    h, gap = 0.05, 0.5
+    fall = np.sqrt(2.0 * gap / 9810.0)
+    assert steps[-1]["time"] > 2 * fall  # it has hit the plate
+    assert max(s["penetration_ratio"] for s in steps) < 0.01
+    z_bottom = np.array([s["tip"][2] - h / 2 for s in steps])
+    assert z_bottom.min() > -gap - 0.01 * h
+    total = np.array([s["total_energy"] for s in steps])
+    weight = steps[-1]["weight"]
+    assert total.max() <= total[0] + 1e-9 * weight * gap
+    assert total[-1] < total[0] - 0.1 * weight * gap  # the impact lost energy (it did not bounce back up)
+    assert result.dynamics["energy_growth"] < 1e-8  # round-off
+
+
+def test_generalized_alpha_parameters():
+    p = alpha_parameters(1.0)
+    assert (p["alpha_m"], p["alpha_f"], p["gamma"], p["beta"]) == pytest.approx((0.5, 0.5, 0.5, 0.25))
+    p = alpha_parameters(0.0)  # asymptotic annihilation
+    assert (p["alpha_m"], p["alpha_f"], p["gamma"], p["beta"]) == pytest.approx((-1.0, 0.0, 1.5, 1.0))
+
+
+def _wait_and_kill(process: subprocess.Popen, history, rows: int, timeout: float = 300.0) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and process.poll() is None:
+        if history.exists() and len(history.read_text().splitlines()) > rows:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+            return
+        time.sleep(0.02)
+    raise AssertionError("the run finished (or stalled) before it could be killed")
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_killed_run_resumes_to_the_same_answer(ranks, write_scene, tmp_path):
+    scene_file = write_scene(DROPPED.format(end_time=0.06), f"drop{ranks}.toml")
+    full, part = tmp_path / "full", tmp_path / "part"
+    completed = run_cli("run", str(scene_file), "--out", str(full), mpi=ranks if ranks > 1 else 0)
+    assert completed.returncode == 0, completed.stderr[-2000:]
+    command = (mpirun(ranks) if ranks > 1 else []) + lcfilm_command() + ["run", str(scene_file), "--out", str(part)]
+    env = dict(os.environ, PYTHONUNBUFFERED="1")  # as run_cli: without it mpirun exited at once, silently
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+                               start_new_session=True)
+    _wait_and_kill(process, part / "history.csv", rows=45)
+    killed = json.loads((part / "summary.json").read_text())
+    assert killed["status"] == "failed" or killed["message"].startswith("running")
+    checkpointed = json.loads((part / "checkpoint" / "checkpoint.json").read_text())["index"]
+    assert 40 <= checkpointed < 300
+    resumed = run_cli("run", "--resume", str(part), mpi=ranks if ranks > 1 else 0)
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    a = json.loads((full / "summary.json").read_text())
+    b = json.loads((part / "summary.json").read_text())
+    assert len(a["steps"]) == len(b["steps"])
+    # Serial runs repeat bit for bit. Two uninterrupted runs on two ranks differ already (MUMPS's parallel
+    # factorisation adds in the order messages arrive: 1e-9 mm before the impact, 2e-8 mm after it), so
+    # there the resumed run is held to that noise.
+    tolerance = 1e-8 if ranks == 1 else 1e-6
+    for x, y in zip(a["steps"], b["steps"]):
+        assert x["time"] == pytest.approx(y["time"], rel=0, abs=1e-12)
+        assert np.allclose(x["tip"], y["tip"], rtol=0, atol=tolerance)
+        assert np.allclose(x["markers"], y["markers"], rtol=0, atol=tolerance)
+    if ranks == 1:  # the whole history, character for character
+        assert (full / "history.csv").read_text() == (part / "history.csv").read_text()
+    if ranks == 2:  # the same answers as the serial run
+        serial = solve(_scene(DROPPED.format(end_time=0.06))).final
+        assert np.allclose(b["final"]["tip"], serial["tip"], rtol=0, atol=1e-8)
+        assert b["final"]["total_energy"] == pytest.approx(serial["total_energy"], rel=1e-6)
+
+
+def test_resume_refuses_what_it_cannot_continue(tmp_path, write_scene):
+    scene = _scene(DROPPED.format(end_time=0.002))
+    with pytest.raises(CheckpointError, match="no checkpoint"):
+        solve(scene, out=tmp_path / "empty", resume=True)
+    solve(scene, out=tmp_path / "done")
+    with pytest.raises(CheckpointError, match="another scene"):
+        solve(_scene(DROPPED.format(end_time=0.004)), out=tmp_path / "done", resume=True)
+    completed = run_cli("run", "--resume", str(tmp_path / "nothing"))
+    assert completed.returncode == 2 and "run.json" in completed.stderr
+
+
+def test_dynamic_sections_are_checked():
+    with pytest.raises(SceneError, match="dynamics.rho_infinity"):
+        Dynamics(rho_infinity=1.5)
+    with pytest.raises(SceneError, match="dynamics.time_step"):
+        Dynamics(end_time=1e-3, time_step=1e-2)
+    with pytest.raises(SceneError, match="dynamics.damping.mass"):
+        Dynamics(damping_mass=-1.0)
+    with pytest.raises(SceneError, match="temperature.kind"):
+        Scene(temperature=Temperature(kind="table", time=(0.0, 1.0), value=(20.0, 30.0)))
+    with pytest.raises(SceneError, match="^temperature:"):
+        Scene(temperature=Temperature(start=20.0, end=30.0), dynamics=Dynamics())
+    with pytest.raises(SceneError, match="temperature.time"):
+        Temperature(kind="table", time=(0.0, 0.0), value=(20.0, 30.0))
+    with pytest.raises(SceneError, match="temperature.start"):
+        _scene(VIBRATING.replace('kind = "table"', 'kind = "table"\nstart = 20.0'))
+    with pytest.raises(SceneError, match="dynamics.damping.viscous"):
+        _scene(DROPPED.format(end_time=0.01) + "[dynamics.damping]\nviscous = 1.0\n")
