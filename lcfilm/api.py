@@ -253,13 +253,15 @@ WEIGHT_TOLERANCE = 1e-7  # Newton's absolute tolerance under gravity, per weight
 
 def _force_scaled(problem: FilmProblem, petsc_options: dict | None) -> dict:
     """A film's weight is micronewtons: under gravity Newton's absolute tolerance (solver.atol, in N) is
-    lowered to 1e-7 of the weight, unless a PETSc option sets it. Measured: with atol = 1e-10 N a
+    lowered to 1e-7 of the weight, unless the scene or a PETSc option sets it. Measured: with atol = 1e-10 N a
     disk lying on the plate stopped with its contact force 4e-5 off its weight; at 1e-9 of it the
     residual's round-off floor (2e-8 of the weight there) was never reached."""
     options = dict(petsc_options or {})
-    given = {key.lstrip("-") for key, _ in problem.scene.solver.petsc_options} | {k.lstrip("-") for k in options}
+    settings = problem.scene.solver
+    given = {key.lstrip("-") for key, _ in settings.petsc_options} | {k.lstrip("-") for k in options}
+    explicit = settings.atol != type(settings)().atol  # a solver.atol of the scene's own is kept
     weight = problem.weight()
-    if weight > 0 and "snes_atol" not in given:
+    if weight > 0 and "snes_atol" not in given and not explicit:
         options["snes_atol"] = min(problem.scene.solver.atol, WEIGHT_TOLERANCE * weight)
     return options
 

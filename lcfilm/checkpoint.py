@@ -8,7 +8,9 @@ needs the same number of ranks (the arrays are each rank's own part of the vecto
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
+import inspect
 import json
 import os
 from pathlib import Path
@@ -26,8 +28,24 @@ class CheckpointError(RuntimeError):
 
 
 def scene_fingerprint(scene) -> str:
-    """A digest of the scene's dataclasses: a resumed run must solve the scene it was started with."""
-    return hashlib.sha256(repr(scene).encode()).hexdigest()[:16]
+    """A digest of the scene's dataclasses: a resumed run must solve the scene it was started with.
+    A callable counts by its qualified name and source (its repr holds an address that changes)."""
+    return hashlib.sha256(_describe(scene).encode()).hexdigest()[:16]
+
+
+def _describe(value) -> str:
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        inner = ", ".join(f"{f.name}={_describe(getattr(value, f.name))}" for f in dataclasses.fields(value))
+        return f"{type(value).__name__}({inner})"
+    if isinstance(value, (tuple, list)):
+        return "(" + ", ".join(_describe(v) for v in value) + ")"
+    if callable(value):
+        try:
+            source = inspect.getsource(value)
+        except (OSError, TypeError):
+            source = ""
+        return f"<{getattr(value, '__module__', '')}.{getattr(value, '__qualname__', '')} {source}>"
+    return repr(value)
 
 
 def write(directory: Path, comm: MPI.Comm, state: dict, records: list[dict], index: int, scene) -> None:

@@ -25,6 +25,7 @@ import numpy as np
 from petsc4py import PETSc
 
 from . import _compat
+from .checkpoint import CheckpointError
 from .continuation import CUT_BACK, ContinuationResult, StepOutcome, _finite, adapt
 from .forms import FilmProblem
 from .solver import NewtonSolver, direct_solver_package
@@ -77,8 +78,14 @@ class TimeStepper:
     def restore(self, state: dict) -> None:
         i = self.inertia
         for function, key in ((self.problem.u, "u"), (i.v_n, "v"), (i.a_n, "a")):
+            if len(state[key]) != len(function.x.array):
+                raise CheckpointError(f"the checkpoint's {key} has {len(state[key])} values on rank "
+                                      f"{self.problem.comm.rank}, the model {len(function.x.array)}: another mesh "
+                                      "or partition (fidelity, model or ranks changed)")
             function.x.array[:] = state[key]
             function.x.scatter_forward()
+        i.u_n.x.array[:] = self.problem.u.x.array
+        i.u_n.x.scatter_forward()
         self.time, self.step = float(state["time"]), float(state["step"])
         self._set_time(self.time)
 
@@ -108,7 +115,13 @@ class TimeStepper:
             u.x.array[:] = u_n.x.array + (1.0 - af) * dt * v_n.x.array
             u.x.scatter_forward()
             tick = time.perf_counter()
-            report = self.solver.solve(T_start)
+            try:
+                report = self.solver.solve(T_start, base=u_n)
+            except BaseException:  # Ctrl-C inside Newton: leave the last converged state, not an iterate
+                u.x.array[:] = u_n.x.array
+                u.x.scatter_forward()
+                problem.set_temperature(T_start)
+                raise
             elapsed = time.perf_counter() - tick
             if report.converged and _finite(problem):
                 w = u.x.array
@@ -126,10 +139,11 @@ class TimeStepper:
                 outcome = StepOutcome(temperature=problem.temperature, newton_iterations=report.iterations,
                                       step=dt, wall_time_s=elapsed, time=self.time)
                 result.steps.append(outcome)
-                if on_step is not None:
-                    on_step(outcome)
+                # Adapted before the step is reported: a checkpoint written there holds the next step size.
                 self.step = adapt(dt if dt == self.step else self.step, report.iterations, target_iterations,
                                   settings.smallest_step, settings.largest_step)
+                if on_step is not None:
+                    on_step(outcome)
                 if stop is not None and stop():
                     result.message = f"stopped at t = {self.time:.6g} s after {len(result.steps)} steps"
                     return result

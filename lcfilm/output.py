@@ -89,7 +89,7 @@ class ResultsWriter:
                 if resume_after is None:
                     path.write_text(header + "\n")
                 else:
-                    _truncate_after_step(path, resume_after[0])
+                    _truncate_after_step(path, header, resume_after[0])
         comm.barrier()
         self._vtk = None
         self._frames = None
@@ -170,11 +170,14 @@ class ResultsWriter:
             self._vtk = None
 
 
-def _truncate_after_step(path: Path, step: int) -> None:
-    """Keep a CSV's header and its rows of steps up to ``step`` (the first column)."""
+def _truncate_after_step(path: Path, header: str, step: int) -> None:
+    """Keep a CSV's header and its whole rows of steps up to ``step`` (the first column); a row a kill cut
+    short (no newline, or too few columns) goes."""
     lines = path.read_text().splitlines(keepends=True) if path.exists() else []
-    kept = lines[:1] + [line for line in lines[1:] if int(line.split(",", 1)[0]) <= step]
-    path.write_text("".join(kept))
+    columns = header.count(",") + 1
+    kept = [line for line in lines[1:] if line.endswith("\n") and line.count(",") + 1 == columns
+            and int(line.split(",", 1)[0]) <= step]
+    path.write_text(header + "\n" + "".join(kept))
 
 
 class FrameSeries:
@@ -189,7 +192,8 @@ class FrameSeries:
             index = directory / "film.pvd"
             if resume_after is not None and index.exists():
                 listed = re.findall(r'timestep="([^"]+)" part="0" file="frames/([^"]+)"', index.read_text())
-                self.frames = [(float(t), n) for t, n in listed if float(t) <= resume_after]
+                # Times are written to 10 digits: compare with a matching tolerance.
+                self.frames = [(float(t), n) for t, n in listed if float(t) <= resume_after * (1 + 1e-9) + 1e-300]
 
     def add(self, temperature: float, x: np.ndarray, cell_type: str, cells: np.ndarray, displacement: np.ndarray,
             cell_data: dict) -> None:

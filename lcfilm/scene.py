@@ -640,6 +640,8 @@ class Scene:
         if free and self.contact is not None:
             require(self.gravity is not None, "contact", "a free film on a plate needs [gravity] to hold it "
                     "there: a static solve has no equilibrium otherwise")
+            require(self.contact.plane == 0.0, "contact.plane", "a static free film rests on the plate: expected 0 "
+                    f"(the film's bottom face), got {self.contact.plane!r} (with [dynamics] it may start above)")
         if self.layers:
             # Piecewise-linear fractions: their sum is linear between the union of breakpoints.
             breakpoints = sorted({h for p in self.layers for h in p.thickness_breakpoints}) or [1.0]

@@ -39,9 +39,9 @@ class Contact:
     def __post_init__(self):
         finite(self.plane, "contact.plane")
         finite(self.friction, "contact.friction")
-        # Friction is path-dependent: it needs the dynamics' velocities, which lcfilm does not integrate yet.
         require(self.friction == 0.0, "contact.friction",
-                f"expected 0 (frictionless contact; friction needs inertia, not available yet), got {self.friction!r}")
+                f"expected 0: lcfilm's contact is frictionless (regularised Coulomb friction is not built yet), got "
+                f"{self.friction!r}")
         if isinstance(self.penalty, str):
             require(self.penalty == "auto", "contact.penalty", f"expected 'auto' or a number (N/mm³), got "
                     f"{self.penalty!r}")

@@ -144,15 +144,16 @@ class NewtonSolver:
         self.timings["jacobian"] += time.perf_counter() - tick
 
     # ------------------------------------------------------------------ solve
-    def solve(self, start_temperature) -> SolveReport:
+    def solve(self, start_temperature, base=None) -> SolveReport:
         """Newton from the current ``u`` (the last converged state) at the problem's temperature.
 
         ``start_temperature`` is the temperature of that converged state: the mixed Newton's first
-        stress is the converged stress there.
+        stress is the converged stress there. ``base``: that converged state when ``u`` starts from a
+        prediction instead (a Function; the time steps' constant-velocity predictor).
         """
         problem = self.problem
         _compat.petsc_vec(problem.u).copy(self.x)
-        self.begin_step(start_temperature)
+        self.begin_step(start_temperature, base)
         tick = time.perf_counter()
         self.snes.solve(None, self.x)
         self.timings["newton"] += time.perf_counter() - tick
@@ -164,10 +165,10 @@ class NewtonSolver:
             problem.set_stress_temperature(problem.temperature_state)
         return SolveReport(converged=reason > 0, iterations=iterations, reason=reason, residual_norm=norm)
 
-    def begin_step(self, start_temperature) -> None:
-        """Start a continuation step from the converged ``u`` at ``start_temperature``."""
+    def begin_step(self, start_temperature, base=None) -> None:
+        """Start a continuation step from the converged ``u`` (or ``base``) at ``start_temperature``."""
         problem = self.problem
-        _compat.petsc_vec(problem.u).copy(_compat.petsc_vec(problem.u_base))
+        _compat.petsc_vec(problem.u if base is None else base).copy(_compat.petsc_vec(problem.u_base))
         problem.u_base.x.scatter_forward()
         if self.mixed:
             problem.set_stress_temperature(start_temperature)

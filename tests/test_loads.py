@@ -179,6 +179,8 @@ def test_load_sections_are_checked():
         Scene(supports=Supports(clamp="none"), gravity=Gravity())
     with pytest.raises(SceneError, match="contact: a free film on a plate needs"):
         Scene(supports=Supports(clamp="none"), contact=Contact())
+    with pytest.raises(SceneError, match="contact.plane"):
+        Scene(supports=Supports(clamp="none"), gravity=Gravity(), contact=Contact(plane=-0.1))
     with pytest.raises(SceneError, match="contact.friction"):
         Contact(friction=0.3)
     with pytest.raises(SceneError, match="contact.penalty"):
