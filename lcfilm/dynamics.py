@@ -94,9 +94,8 @@ class TimeStepper:
         self.problem.set_temperature(self.problem.temperature_at(t))
 
     # ------------------------------------------------------------------ loop
-    def run(self, on_step: Callable[[StepOutcome], None] | None = None,
-            stop: Callable[[], bool] | None = None) -> ContinuationResult:
-        """Step to the end time; ``stop()`` (checked after each step) ends the run early, completed."""
+    def run(self, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:
+        """Step to the end time."""
         problem, settings, inertia = self.problem, self.settings, self.inertia
         af = inertia.parameters["alpha_f"]
         beta, gamma = inertia.parameters["beta"], inertia.parameters["gamma"]
@@ -144,9 +143,6 @@ class TimeStepper:
                                   settings.smallest_step, settings.largest_step)
                 if on_step is not None:
                     on_step(outcome)
-                if stop is not None and stop():
-                    result.message = f"stopped at t = {self.time:.6g} s after {len(result.steps)} steps"
-                    return result
                 continue
             u.x.array[:] = u_n.x.array
             u.x.scatter_forward()
