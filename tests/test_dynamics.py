@@ -173,10 +173,12 @@ def test_killed_run_resumes_to_the_same_answer(ranks, write_scene, tmp_path):
     a = json.loads((full / "summary.json").read_text())
     b = json.loads((part / "summary.json").read_text())
     assert len(a["steps"]) == len(b["steps"])
-    # Serial runs repeat bit for bit. Two uninterrupted runs on two ranks differ already (MUMPS's parallel
-    # factorisation adds in the order messages arrive: 1e-9 mm before the impact, 2e-8 mm after it), so
-    # there the resumed run is held to that noise.
-    tolerance = 1e-8 if ranks == 1 else 1e-6
+    # Serial runs repeat bit for bit. Two uninterrupted runs on two ranks do not: the parallel solves differ
+    # by ~1e-13 mm from run to run (MUMPS and SuperLU_DIST alike), and now and then that tips one step's
+    # Newton from 3 iterations to 2, which moves the answer by what Newton's tolerances leave (measured on
+    # Debian 13: 1.3e-6 and 1.6e-6 mm in 1 run of 4 and 1 of 5). So there the resumed run is held to 1e-5 mm
+    # (2e-4 of the thickness), the run-to-run spread with a margin, and to the same step sequence.
+    tolerance = 1e-8 if ranks == 1 else 1e-5
     for x, y in zip(a["steps"], b["steps"]):
         assert x["time"] == pytest.approx(y["time"], rel=0, abs=1e-12)
         assert np.allclose(x["tip"], y["tip"], rtol=0, atol=tolerance)
