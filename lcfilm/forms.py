@@ -352,18 +352,29 @@ class FilmProblem:
         bcs = []
         block = self.kin.gdim
         for target, components in targets:
-            node = self._nearest_owned_node(owned, target)
+            node = self._nearest_node(owned, target)
             for comp in components:
                 dofs = np.array([node * block + comp], dtype=np.int32) if node is not None else np.zeros(0, np.int32)
                 sub = self.V.sub(comp)
                 bcs.append(dolfinx.fem.dirichletbc(PETSc.ScalarType(0), dofs, sub))
         return bcs
 
-    def _nearest_owned_node(self, owned: np.ndarray, target: np.ndarray):
+    def _nearest_node(self, owned: np.ndarray, target: np.ndarray) -> int | None:
+        """This rank's local index (owned or ghost) of the node nearest ``target`` over all ranks; None where
+        the rank does not hold it. Every rank that holds a constrained node must mark it: one that ghosts
+        it unmarked assembles into its row and column, so the constraint's Jacobian is wrong (measured on
+        2 ranks: Newton's first step off the serial one by 0.5 %, and the flat Modes–Warner disk never
+        converged)."""
         d = np.linalg.norm(owned - target, axis=1) if len(owned) else np.array([np.inf])
         local = int(np.argmin(d))
         best = self.comm.allreduce((float(d[local]), self.comm.rank), op=MPI.MINLOC)
-        return local if best[1] == self.comm.rank else None
+        imap = self.V.dofmap.index_map
+        start = imap.local_range[0]
+        node = self.comm.bcast(start + local if best[1] == self.comm.rank else None, root=best[1])
+        if start <= node < start + imap.size_local:
+            return node - start
+        ghost = np.flatnonzero(np.asarray(imap.ghosts) == node)
+        return int(imap.size_local + ghost[0]) if len(ghost) else None
 
     # ------------------------------------------------------------------ quantities
     def energy(self) -> float:

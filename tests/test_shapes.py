@@ -108,14 +108,19 @@ def test_flat_disk_buckles_into_the_modes_warner_cone(modes_warner):
     assert rim[:, 2].mean() > tip[:, 2].mean()
 
 
-def test_modes_warner_cone_on_two_ranks(modes_warner, write_scene, tmp_path):
+@pytest.mark.parametrize("fidelity", ["balanced", "fast"])
+def test_modes_warner_cone_on_two_ranks(fidelity, modes_warner, write_scene, tmp_path):
+    """At fast the flat disk once failed on 2 ranks only: the free film's point constraints were marked on
+    their owner alone, so a rank that ghosted one assembled into its row and column."""
+    reference = modes_warner if fidelity == "balanced" else solve(disk("azimuthal", "fast"))
     out = tmp_path / "out"
-    completed = run_cli("run", str(write_scene(DISK_TOML)), "--out", str(out), mpi=2)
+    text = DISK_TOML.replace('fidelity = "balanced"', f'fidelity = "{fidelity}"')
+    completed = run_cli("run", str(write_scene(text)), "--out", str(out), mpi=2)
     assert completed.returncode == 0, completed.stderr[-2000:]
     summary = json.loads((out / "summary.json").read_text())
-    event, serial_event = summary["stability"]["events"][0], modes_warner.stability["events"][0]
+    event, serial_event = summary["stability"]["events"][0], reference.stability["events"][0]
     assert event["side"] == serial_event["side"] == 1.0 and event["branch"] == serial_event["branch"]
-    parallel, serial = summary["final"]["shape_fit"], modes_warner.final["shape_fit"]
+    parallel, serial = summary["final"]["shape_fit"], reference.final["shape_fit"]
     assert parallel["kind"] == serial["kind"] == "cone"
     assert parallel["rise_angle_deg"] == pytest.approx(serial["rise_angle_deg"], rel=1e-6)
     # The same cone, not its mirror image: the axis points the same way out of the plane.
