@@ -168,6 +168,7 @@ class FilmProblem:
         if scene.dynamics is not None:
             context.u_previous = dolfinx.fem.Function(self.V, name="displacement_previous")
             context.alpha_f = alpha_parameters(scene.dynamics.rho_infinity)["alpha_f"]
+            context.time_step = dolfinx.fem.Constant(self.mesh, PETSc.ScalarType(scene.dynamics.time_step))
         self.terms = build_terms(scene, context)
         self.inertia = None
         for term in self.terms:

@@ -631,6 +631,9 @@ class Scene:
                     "'table' (time, value), a field, or a uniform one with start == end")
         else:
             require(self.temperature.kind != "table", "temperature.kind", "a table against time needs [dynamics]")
+        if self.contact is not None and self.contact.friction > 0.0:
+            require(self.dynamics is not None, "contact.friction", "friction needs [dynamics]: it resists slip, "
+                    "and a static solve has no slip history (expected 0 without [dynamics])")
         free = self.supports.clamp == "none" and self.dynamics is None
         # A static free film is held by contact and gravity together: the plate holds it against its
         # weight (in-plane rigid motion is removed by point constraints).

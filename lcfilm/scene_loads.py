@@ -30,18 +30,20 @@ class Gravity:
 @dataclass(frozen=True)
 class Contact:
     """A rigid plate z = ``plane`` that any part of the film's surface may touch, enforced by a penalty
-    (N/mm³; "auto" scales it from the film's through-thickness stiffness, see physics.contact)."""
+    (N/mm³; "auto" scales it from the film's through-thickness stiffness, see physics.contact). ``friction``
+    μ > 0 (with [dynamics]): regularised Coulomb friction, the full μ p resisting slip faster than
+    ``slip_speed`` (mm/s); slower slip is resisted in proportion (a sticking film creeps at about that speed)."""
 
     plane: float = 0.0
     friction: float = 0.0
     penalty: float | str = "auto"
+    slip_speed: float = 0.1
 
     def __post_init__(self):
         finite(self.plane, "contact.plane")
         finite(self.friction, "contact.friction")
-        require(self.friction == 0.0, "contact.friction",
-                f"expected 0: lcfilm's contact is frictionless (regularised Coulomb friction is not built yet), got "
-                f"{self.friction!r}")
+        require(self.friction >= 0.0, "contact.friction", f"expected μ >= 0, got {self.friction!r}")
+        positive(self.slip_speed, "contact.slip_speed")
         if isinstance(self.penalty, str):
             require(self.penalty == "auto", "contact.penalty", f"expected 'auto' or a number (N/mm³), got "
                     f"{self.penalty!r}")
@@ -120,8 +122,8 @@ def gravity_from_dict(data: dict) -> Gravity:
 
 def contact_from_dict(data: dict) -> Contact:
     p = "contact"
-    check_keys(data, {"plane", "friction", "penalty"}, p)
-    kwargs = {name: typed(data, name, float, p) for name in ("plane", "friction") if name in data}
+    check_keys(data, {"plane", "friction", "penalty", "slip_speed"}, p)
+    kwargs = {name: typed(data, name, float, p) for name in ("plane", "friction", "slip_speed") if name in data}
     if "penalty" in data:
         value = data["penalty"]
         kwargs["penalty"] = value if isinstance(value, str) else typed(data, "penalty", float, p)

@@ -4,6 +4,7 @@ onto the plate, restart from a checkpoint, two ranks."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -18,7 +19,7 @@ from lcfilm.api import solve
 from lcfilm.checkpoint import CheckpointError
 from lcfilm.physics.inertia import alpha_parameters
 from lcfilm.scene import Scene, SceneError, Temperature, scene_from_dict
-from lcfilm.scene_loads import Dynamics
+from lcfilm.scene_loads import Contact, Dynamics
 
 L, H, E, RHO = 10.0, 0.05, 1000.0, 1.2e-9
 # Euler–Bernoulli: ω1 = λ1² √(EI / (ρA L⁴)) per unit width, λ1 = 1.8751 (clamped–free).
@@ -140,6 +141,67 @@ def test_generalized_alpha_parameters():
     assert (p["alpha_m"], p["alpha_f"], p["gamma"], p["beta"]) == pytest.approx((0.5, 0.5, 0.5, 0.25))
     p = alpha_parameters(0.0)  # asymptotic annihilation
     assert (p["alpha_m"], p["alpha_f"], p["gamma"], p["beta"]) == pytest.approx((-1.0, 0.0, 1.5, 1.0))
+
+
+# A strip lying on a plate tilted by θ (gravity turned instead), tan θ = 0.5: with μ = 0.3 it slides down at
+# g (sin θ − μ cos θ); with μ = 0.6 it sticks (creeping at about the regularisation's slip speed).
+TILT = math.atan(0.5)
+ON_THE_INCLINE = f"""
+name = "strip on an incline"
+[geometry]
+length = 10.0
+width = 1.0
+thickness = 0.05
+[material]
+alpha_parallel = 0.0
+alpha_perpendicular = 0.0
+[temperature]
+start = 20.0
+end = 20.0
+[supports]
+clamp = "none"
+[gravity]
+g = [{9810.0 * math.sin(TILT)}, 0.0, {-9810.0 * math.cos(TILT)}]
+[contact]
+plane = 0.0
+friction = {{mu}}
+[dynamics]
+end_time = 0.02
+time_step = 5e-4
+damping = {{{{ mass = 0.0, stiffness = 0.0 }}}}
+[model]
+fidelity = "fast"
+[output]
+markers = [[5.0, 0.0]]
+"""
+
+
+def test_friction_slides_or_sticks_as_coulomb_says(write_scene, tmp_path):
+    """Sliding (μ = 0.3, and 0): x(t) = ½ g (sin θ − μ cos θ) t², fitted over the second half of the run, after
+    the plate's penalty has taken up the weight (measured: 1e-5). Sticking (μ = 0.6): the regularised law's
+    creep, slip rate v_ε r/√(1 − r²) with r = tan θ / μ, where the traction μ p ṡ/√(ṡ² + v_ε²) balances the
+    weight's pull (measured: −0.3 %)."""
+    motion = {}
+    for mu in (0.0, 0.3, 0.6):
+        result = solve(scene_from_dict(tomllib.loads(ON_THE_INCLINE.format(mu=mu))))
+        assert result.completed, result.message
+        t = np.array([s["time"] for s in result.steps])
+        motion[mu] = t, np.array([s["markers"][0][0] - 5.0 for s in result.steps])
+    for mu in (0.0, 0.3):
+        t, x = motion[mu]
+        late = t >= 0.5 * t[-1]
+        acceleration = 2.0 * np.polyfit(t[late], x[late], 2)[0]
+        assert acceleration == pytest.approx(9810.0 * (math.sin(TILT) - mu * math.cos(TILT)), rel=5e-3)
+    t, x = motion[0.6]
+    r = math.tan(TILT) / 0.6
+    creep = Contact().slip_speed * r / math.sqrt(1.0 - r**2)
+    assert x[-1] / t[-1] == pytest.approx(creep, rel=0.05)
+    # Two ranks: the same slide (to the 2-rank spread of test_killed_run_resumes_to_the_same_answer).
+    completed = run_cli("run", str(write_scene(ON_THE_INCLINE.format(mu=0.3), "incline.toml")), "--out",
+                        str(tmp_path / "two"), mpi=2)
+    assert completed.returncode == 0, completed.stderr[-2000:]
+    steps = json.loads((tmp_path / "two" / "summary.json").read_text())["steps"]
+    assert steps[-1]["markers"][0][0] - 5.0 == pytest.approx(motion[0.3][1][-1], abs=1e-5)
 
 
 def _wait_and_kill(process: subprocess.Popen, history, rows: int, timeout: float = 300.0) -> None:

@@ -182,7 +182,11 @@ def test_load_sections_are_checked():
     with pytest.raises(SceneError, match="contact.plane"):
         Scene(supports=Supports(clamp="none"), gravity=Gravity(), contact=Contact(plane=-0.1))
     with pytest.raises(SceneError, match="contact.friction"):
-        Contact(friction=0.3)
+        Contact(friction=-0.3)
+    with pytest.raises(SceneError, match="contact.friction: friction needs"):
+        Scene(supports=Supports(clamp="none"), gravity=Gravity(), contact=Contact(friction=0.3))
+    with pytest.raises(SceneError, match="contact.slip_speed"):
+        Contact(friction=0.3, slip_speed=0.0)
     with pytest.raises(SceneError, match="contact.penalty"):
         Contact(penalty="stiff")
     with pytest.raises(SceneError, match=r"gravity.g\[2\]"):

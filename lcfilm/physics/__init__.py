@@ -36,6 +36,7 @@ class Context:
     # then the generalized mid-point (1 − αf) u_{n+1} + αf u_n); statics: None and 0.
     u_previous: Any = None
     alpha_f: float = 0.0
+    time_step: Any = None  # dolfinx Constant, s (dynamics; set by the time stepper)
 
     @property
     def u_end(self):

@@ -1,4 +1,4 @@
-"""Frictionless contact with a rigid plate z = plane, on every face of the film, by a penalty.
+"""Contact with a rigid plate z = plane, on every face of the film, by a penalty; Coulomb friction in dynamics.
 
 With p = plane − z the penetration of a deformed surface point, the plate pushes back along +z with
 the pressure k f(p). A static solve takes the plain ramp f = ⟨p⟩₊, its tangent k wherever p ≥ 0:
@@ -16,6 +16,10 @@ hence the plain one there.
 thousandth of the film's own through-thickness stiffness, soft enough to leave the tangent's
 conditioning alone, and stiff enough that a film resting on the plate sinks by ρ g h / k, about
 10⁻⁷ of its thickness (the run reports the largest penetration it finds).
+
+Friction (``friction`` μ > 0, dynamics only) is Coulomb's, regularised by the slip rate: the traction
+−μ k f(p) ṡ/√(|ṡ|² + v_ε²), ṡ = (u_{n+1} − u_n)_t / Δt the in-plane slip rate and v_ε = ``slip_speed``;
+the full μ p opposes slip faster than v_ε, so a film that should stick creeps at about v_ε.
 
 In a dynamic step the plate acts on the step's end point u_{n+1}, not on the generalized mid-point:
 for a convex contact energy Φ that work, ∇Φ(u_{n+1})·Δu, is at least Φ(u_{n+1}) − Φ(u_n), so an impact
@@ -45,6 +49,8 @@ class PlateContact:
         else:
             self.penalty = float(section.penalty)
         self.smoothing = SMOOTHING * context.reference_thickness if context.u_previous is not None else 0.0
+        self.friction = float(section.friction) if context.u_previous is not None else 0.0
+        self.slip_speed = float(section.slip_speed)
 
     def _depth(self):
         return self.plane - self.c.position[2]
@@ -70,12 +76,30 @@ class PlateContact:
         return ufl.conditional(ufl.le(p, 0.0), 0.0, ufl.conditional(
             ufl.ge(p, 2.0 * eps), 0.5 * (p - eps) ** 2 + eps**2 / 6.0, p**3 / (12.0 * eps)))
 
+    def _slip_rate(self):
+        """The in-plane slip rate over the step, (u_{n+1} − u_n)_t / Δt (mm/s)."""
+        c = self.c
+        slip = (c.vector(c.u_end) - c.vector(c.u_previous)) / c.time_step
+        return ufl.as_vector([slip[0], slip[1]])
+
+    def _friction_residual(self) -> ufl.Form:
+        """μ k f(p) ṡ/√(|ṡ|² + v_ε²) · v_t: the traction opposing slip, in the residual's sign."""
+        c, rate = self.c, self._slip_rate()
+        direction = rate / ufl.sqrt(ufl.dot(rate, rate) + self.slip_speed**2)
+        test = c.vector(c.v)
+        pressure = self.penalty * self._ramp()
+        return self.friction * pressure * ufl.dot(direction, ufl.as_vector([test[0], test[1]])) * c.ds
+
     def residual(self) -> ufl.Form:
-        return -self.penalty * self._ramp() * self.c.vector(self.c.v)[2] * self.c.ds
+        normal = -self.penalty * self._ramp() * self.c.vector(self.c.v)[2] * self.c.ds
+        return normal + self._friction_residual() if self.friction > 0.0 else normal
 
     def jacobian(self) -> ufl.Form:
         stiffness = self.penalty * self.c.end_scale * self._ramp_slope()
-        return stiffness * self.c.vector(self.c.du)[2] * self.c.vector(self.c.v)[2] * self.c.ds
+        normal = stiffness * self.c.vector(self.c.du)[2] * self.c.vector(self.c.v)[2] * self.c.ds
+        if self.friction == 0.0:
+            return normal
+        return normal + ufl.derivative(self._friction_residual(), self.c.u, self.c.du)
 
     def energies(self) -> dict:
         return {"contact_energy": self.c.energy_factor * self.penalty * self._potential() * self.c.ds}

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import dolfinx.fem
 import ufl
-from petsc4py import PETSc
 
 from ..kinematics import green_lagrange_second_variation, green_lagrange_variation
 from . import Context
@@ -43,14 +42,13 @@ class Inertia:
 
     def __init__(self, section, context: Context):
         c = self.c = context
-        mesh = c.u.function_space.mesh
         V = c.u.function_space
         self.settings = section
         self.parameters = alpha_parameters(section.rho_infinity)
         self.u_n = c.u_previous
         self.v_n = dolfinx.fem.Function(V, name="velocity")
         self.a_n = dolfinx.fem.Function(V, name="acceleration")
-        self.dt = dolfinx.fem.Constant(mesh, PETSc.ScalarType(section.time_step))
+        self.dt = c.time_step  # shared with the terms that need it (friction's slip rate)
         p = self.parameters
         am, af, gamma, beta = p["alpha_m"], p["alpha_f"], p["gamma"], p["beta"]
         dt, w, u_n, v_n, a_n = self.dt, c.u, self.u_n, self.v_n, self.a_n
