@@ -1,0 +1,125 @@
+"""The scene's ``[temperature]``: uniform, a table against time, a gradient over the film, or a callable
+(the Python API), and its TOML reader. Kept out of ``scene.py`` (which imports it), as the load sections
+live in ``scene_loads.py``."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import SceneError, check_keys, finite, point, require, scalars
+
+TEMPERATURE_KINDS = ("uniform", "table", "gradient", "function")
+FIELD_KINDS = ("gradient", "function")  # temperatures that vary over the film
+
+
+@dataclass(frozen=True)
+class Temperature:
+    """The film's temperature.
+
+    - ``uniform``: quasi-static continuation from ``start`` to ``end`` (equal: one static solve).
+    - ``table``: a uniform T against time (``time`` in s, ``value`` in °C, piecewise linear, held after
+      the last point), for dynamics; its start and end are its first and last values.
+    - ``gradient``: linear in the reference plane, ``start`` at point ``from_point`` and ``end`` at
+      ``to_point`` (held beyond them), constant in time.
+    - ``function``: ``function(x, y, z, t)`` of reference coordinates (numpy arrays) and time (the Python
+      API); ``start`` and ``end`` then bound the temperatures it takes (for resolution and checks).
+
+    A field (gradient, function) in a static solve is ramped on from the material's reference
+    temperature; with [dynamics] it acts from the first instant.
+    """
+
+    kind: str = "uniform"
+    start: float = 20.0
+    end: float = 110.0
+    time: tuple[float, ...] = ()
+    value: tuple[float, ...] = ()
+    from_point: tuple[float, float] | None = None
+    to_point: tuple[float, float] | None = None
+    function: Callable | None = None
+
+    def __post_init__(self):
+        require(self.kind in TEMPERATURE_KINDS, "temperature.kind",
+                f"expected one of {', '.join(TEMPERATURE_KINDS)}, got {self.kind!r}")
+        if self.kind == "table":
+            require(len(self.time) >= 1 and len(self.time) == len(self.value), "temperature.time",
+                    f"expected as many times as values (at least one), got {len(self.time)} and {len(self.value)}")
+            for i, (t, v) in enumerate(zip(self.time, self.value)):
+                finite(t, f"temperature.time[{i}]")
+                finite(v, f"temperature.value[{i}]")
+            require(all(b > a for a, b in zip(self.time, self.time[1:])), "temperature.time",
+                    "expected strictly increasing times")
+            require(self.time[0] == 0.0, "temperature.time[0]", f"expected 0 (the run's start), got {self.time[0]!r}")
+            # Derived, so that everything that samples the programme (resolution, checks) sees the table's.
+            object.__setattr__(self, "start", float(self.value[0]))
+            object.__setattr__(self, "end", float(self.value[-1]))
+        else:
+            require(not self.time and not self.value, "temperature.time", "only kind = 'table' takes time and value")
+        if self.kind == "gradient":
+            for name in ("from_point", "to_point"):
+                require(getattr(self, name) is not None, f"temperature.{name.split('_')[0]}",
+                        "required for kind = 'gradient': a point [x, y] of the reference plane")
+            require(self.from_point != self.to_point, "temperature.to", "expected a point other than 'from'")
+        else:
+            require(self.from_point is None and self.to_point is None, "temperature.from",
+                    "only kind = 'gradient' takes from and to")
+        require((self.function is not None) == (self.kind == "function"), "temperature.function",
+                "kind = 'function' takes a Python callable T(x, y, z, t), and only it")
+        if self.function is not None:
+            require(callable(self.function), "temperature.function", "expected a callable T(x, y, z, t)")
+        finite(self.start, "temperature.start")
+        finite(self.end, "temperature.end")
+
+    @property
+    def is_field(self) -> bool:
+        return self.kind in FIELD_KINDS
+
+    @property
+    def span(self) -> tuple[float, float]:
+        """The lowest and highest temperatures of the programme."""
+        values = (self.start, self.end, *self.value)
+        return min(values), max(values)
+
+    def at(self, time: float) -> float:
+        """The uniform temperature at time t (s): the table's, or ``start`` (a uniform one has no time)."""
+        if self.kind == "table":
+            return float(np.interp(time, self.time, self.value))
+        return self.start
+
+    def field(self, points: np.ndarray, time: float) -> np.ndarray:
+        """Temperatures at reference points (n, 3) at time t (s)."""
+        points = np.asarray(points, dtype=float)
+        if self.kind == "gradient":
+            a, b = np.array(self.from_point), np.array(self.to_point)
+            share = np.clip((points[:, :2] - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
+            return self.start + share * (self.end - self.start)
+        if self.kind == "function":
+            values = np.asarray(self.function(points[:, 0], points[:, 1], points[:, 2], time), dtype=float)
+            values = np.broadcast_to(values, (len(points),)).copy()
+            if not np.all(np.isfinite(values)):
+                raise SceneError("temperature.function", f"returned a non-finite temperature at t = {time:g} s")
+            return values
+        return np.full(len(points), self.at(time))
+
+
+def temperature_from_dict(data: dict) -> Temperature:
+    p = "temperature"
+    check_keys(data, {"kind", "start", "end", "time", "value", "from", "to"}, p)
+    kwargs = scalars(data, {"kind": str, "start": float, "end": float}, p)
+    require(kwargs.get("kind") != "function", f"{p}.kind", "'function' is for the Python API (a callable); in "
+            "a scene file, expected one of uniform, table, gradient")
+    for key in ("from", "to"):
+        if key in data:
+            kwargs[f"{key}_point"] = point(data[key], f"{p}.{key}")
+    if kwargs.get("kind") == "table":
+        for key in ("start", "end"):
+            require(key not in data, f"{p}.{key}", "a table's start and end are its first and last values")
+    for key in ("time", "value"):
+        if key in data:
+            values = data[key]
+            require(isinstance(values, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                     for v in values), f"{p}.{key}", "expected a list of numbers")
+            kwargs[key] = tuple(float(v) for v in values)
+    return Temperature(**kwargs)
