@@ -261,8 +261,29 @@ class FilmProblem:
         programme = self.scene.temperature
         if not programme.is_field:
             return programme.at(time)
+        if programme.kind == "hot-plate":  # from the current state's contact set (no ramp: dynamics only)
+            return programme.hot_plate(self._contact_distances(programme.contact_gap))
         values = programme.field(self.midpoints, time)
         return self.ramp_origin + ramp * (values - self.ramp_origin)
+
+    def _contact_distances(self, gap: float) -> np.ndarray:
+        """Each local cell's in-plane reference distance (mm) from the region where the film touches the
+        plate (its nodes within ``gap`` of it, or below, in the current state; inf if none does). The region
+        is the touching nodes' neighbourhoods: a midpoint whose nearest node touches is at 0, others at their
+        distance to the nearest touching node less that to their nearest node (a cell's half-width, about)."""
+        from scipy.spatial import cKDTree
+
+        block = self.kin.gdim
+        imap = self.V.dofmap.index_map
+        nodes = self.kin.reference_points(self.V.tabulate_dof_coordinates())  # owned and ghosts
+        owned = imap.size_local
+        height = nodes[:owned, 2] + self.u.x.array[: owned * block].reshape(-1, block)[:, -1]
+        touching = np.vstack(self.comm.allgather(nodes[:owned][height - self.scene.contact.plane <= gap, :2]))
+        if len(touching) == 0:
+            return np.full(len(self.midpoints), np.inf)
+        to_region, _ = cKDTree(touching).query(self.midpoints[:, :2])
+        to_nearest, _ = cKDTree(nodes[:, :2]).query(self.midpoints[:, :2])
+        return np.maximum(to_region - to_nearest, 0.0)
 
     @property
     def needs_ramp(self) -> bool:

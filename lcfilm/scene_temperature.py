@@ -9,10 +9,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import SceneError, check_keys, finite, point, require, scalars
+from ._validate import SceneError, check_keys, finite, point, positive, require, scalars
 
-TEMPERATURE_KINDS = ("uniform", "table", "gradient", "function")
-FIELD_KINDS = ("gradient", "function")  # temperatures that vary over the film
+TEMPERATURE_KINDS = ("uniform", "table", "gradient", "function", "hot-plate")
+FIELD_KINDS = ("gradient", "function", "hot-plate")  # temperatures that vary over the film
+DEFAULT_CONTACT_GAP = 1e-3  # mm: how close to the plate a point counts as touching it (hot-plate)
 
 
 @dataclass(frozen=True)
@@ -27,6 +28,12 @@ class Temperature:
     - ``function``: ``function(x, y, z, t)`` of reference coordinates (numpy arrays) and time (the Python
       API); ``start`` and ``end`` then bound the temperatures it takes (for resolution and checks).
 
+    - ``hot-plate`` (the seed's rule, with [contact] and [dynamics]): where the film touches the plate
+      (a point within ``gap`` mm of it) it has the ``plate`` temperature; elsewhere T falls linearly with
+      the in-plane reference distance from the nearest touching point, reaching ``far`` at ``distance`` mm
+      (and held beyond). Re-evaluated at the start of every time step from the converged state; a film
+      touching nowhere is at ``far`` throughout. Its start and end are ``plate`` and ``far``.
+
     A field (gradient, function) in a static solve is ramped on from the material's reference
     temperature; with [dynamics] it acts from the first instant.
     """
@@ -39,6 +46,10 @@ class Temperature:
     from_point: tuple[float, float] | None = None
     to_point: tuple[float, float] | None = None
     function: Callable | None = None
+    plate: float | None = None
+    far: float | None = None
+    distance: float | None = None
+    gap: float | None = None
 
     def __post_init__(self):
         require(self.kind in TEMPERATURE_KINDS, "temperature.kind",
@@ -69,12 +80,35 @@ class Temperature:
                 "kind = 'function' takes a Python callable T(x, y, z, t), and only it")
         if self.function is not None:
             require(callable(self.function), "temperature.function", "expected a callable T(x, y, z, t)")
+        if self.kind == "hot-plate":
+            for name in ("plate", "far", "distance"):
+                require(getattr(self, name) is not None, f"temperature.{name}", "required for kind = 'hot-plate'")
+                finite(getattr(self, name), f"temperature.{name}")
+            positive(self.distance, "temperature.distance")
+            if self.gap is not None:
+                positive(self.gap, "temperature.gap")
+            object.__setattr__(self, "start", float(self.plate))
+            object.__setattr__(self, "end", float(self.far))
+        else:
+            for name in ("plate", "far", "distance", "gap"):
+                require(getattr(self, name) is None, f"temperature.{name}", "only kind = 'hot-plate' takes it")
         finite(self.start, "temperature.start")
         finite(self.end, "temperature.end")
 
     @property
     def is_field(self) -> bool:
         return self.kind in FIELD_KINDS
+
+    @property
+    def contact_gap(self) -> float:
+        """hot-plate: the distance (mm) from the plate within which a point touches it."""
+        return DEFAULT_CONTACT_GAP if self.gap is None else float(self.gap)
+
+    def hot_plate(self, distances) -> np.ndarray:
+        """The hot-plate rule at in-plane reference distances (mm) from the contact region (inf where the
+        film touches nowhere: ``far``)."""
+        share = np.clip(np.asarray(distances, dtype=float) / self.distance, 0.0, 1.0)
+        return self.plate + share * (self.far - self.plate)
 
     @property
     def span(self) -> tuple[float, float]:
@@ -101,21 +135,25 @@ class Temperature:
             if not np.all(np.isfinite(values)):
                 raise SceneError("temperature.function", f"returned a non-finite temperature at t = {time:g} s")
             return values
+        if self.kind == "hot-plate":
+            raise ValueError("a hot-plate temperature depends on the film's contact set: use hot_plate()")
         return np.full(len(points), self.at(time))
 
 
 def temperature_from_dict(data: dict) -> Temperature:
     p = "temperature"
-    check_keys(data, {"kind", "start", "end", "time", "value", "from", "to"}, p)
-    kwargs = scalars(data, {"kind": str, "start": float, "end": float}, p)
+    check_keys(data, {"kind", "start", "end", "time", "value", "from", "to", "plate", "far", "distance", "gap"}, p)
+    kwargs = scalars(data, {"kind": str, "start": float, "end": float, "plate": float, "far": float,
+                            "distance": float, "gap": float}, p)
     require(kwargs.get("kind") != "function", f"{p}.kind", "'function' is for the Python API (a callable); in "
             "a scene file, expected one of uniform, table, gradient")
     for key in ("from", "to"):
         if key in data:
             kwargs[f"{key}_point"] = point(data[key], f"{p}.{key}")
-    if kwargs.get("kind") == "table":
+    if kwargs.get("kind") in ("table", "hot-plate"):
         for key in ("start", "end"):
-            require(key not in data, f"{p}.{key}", "a table's start and end are its first and last values")
+            require(key not in data, f"{p}.{key}", f"a {kwargs['kind']} temperature's start and end are derived "
+                    "(a table's first and last values; a hot plate's plate and far)")
     for key in ("time", "value"):
         if key in data:
             values = data[key]

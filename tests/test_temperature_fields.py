@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 
 import numpy as np
 import pytest
+import tomllib
+from conftest import run_cli
 
 from lcfilm.api import solve
 from lcfilm.models import choose
-from lcfilm.scene import Director, Geometry, Ply, Scene, SceneError, Temperature, Thickness
+from lcfilm.scene import Director, Geometry, Ply, Scene, SceneError, Temperature, Thickness, scene_from_dict
 from lcfilm.scene_loads import Dynamics
 
 BILAYER = Scene(name="bilayer", geometry=Geometry(length=10.0, width=1.0, thickness=Thickness(value=0.05)),
@@ -65,3 +68,95 @@ def test_field_kinds_are_checked():
     with pytest.raises(SceneError, match="temperature.function"):
         solve(replace(BILAYER, temperature=Temperature(kind="function", function=lambda x, y, z, t: np.nan * x)))
     assert np.allclose(GRADIENT.field(np.array([[-5.0, 0, 0], [5.0, 3.0, 0], [20.0, 0, 0]]), 0.0), [20, 25, 30])
+
+
+# A strip lying just above the plate, its material unmoved by temperature (so the rule alone is tested).
+HOT_PLATE = """
+name = "hot-plate rule"
+[geometry]
+length = 10.0
+width = 1.0
+thickness = 0.05
+[material]
+alpha_parallel = 0.0
+alpha_perpendicular = 0.0
+[temperature]
+kind = "hot-plate"
+plate = 70.0
+far = 33.0
+distance = 5.0
+gap = 1e-3
+[supports]
+clamp = "none"
+[gravity]
+[contact]
+plane = {plane}
+[dynamics]
+end_time = 4e-4
+time_step = 2e-4
+[model]
+fidelity = "fast"
+"""
+
+
+def _hot_plate(plane: float):
+    return solve(scene_from_dict(tomllib.loads(HOT_PLATE.format(plane=plane))))
+
+
+@pytest.mark.parametrize("height, expected", [(0.5e-3, 70.0), (2e-3, 33.0)])
+def test_hot_plate_counts_a_film_within_its_gap_as_touching(height, expected):
+    """1 µm is the stated gap: a strip 0.5 µm above the plate has the plate's temperature throughout; one
+    2 µm above touches nowhere and is at ``far`` (it falls 0.2 µm in a step: still out of reach)."""
+    result = _hot_plate(-height)
+    assert result.completed, result.message
+    for step in result.steps:
+        assert step["temperature_min"] == pytest.approx(expected, abs=1e-12)
+        assert step["temperature_max"] == pytest.approx(expected, abs=1e-12)
+
+
+def test_hot_plate_falls_linearly_with_the_distance_from_the_contact_region():
+    """The strip tilted rigidly (its end at x = 10 raised by 5 µm): it touches where 5e-4 x ≤ 1 µm, x ≤ 2 mm,
+    and each cell is at 70 − 37 min((x − 2)/5, 1) °C, within the rule's discretisation of the contact region
+    (half a cell: the distance is measured to the touching nodes)."""
+    result = _hot_plate(0.0)
+    problem = result.problem
+    block = problem.kin.gdim
+    x = problem.kin.reference_points(problem.V.tabulate_dof_coordinates())[:, 0]
+    problem.u.x.array[:] = 0.0
+    problem.u.x.array[block - 1::block] = 5e-4 * x
+    T = problem.temperature_at(0.0)
+    midpoint_x = problem.midpoints[:, 0]
+    expected = 70.0 - 37.0 * np.clip((midpoint_x - 2.0) / 5.0, 0.0, 1.0)
+    cell = problem.disc.size
+    assert np.abs(T - expected).max() <= 37.0 * 0.5 * cell / 5.0 + 1e-9
+    assert T.max() == 70.0 and T.min() == pytest.approx(33.0)
+
+
+def test_hot_plate_is_checked():
+    with pytest.raises(SceneError, match="temperature.distance"):
+        Temperature(kind="hot-plate", plate=70.0, far=33.0)
+    with pytest.raises(SceneError, match="temperature.gap"):
+        Temperature(kind="hot-plate", plate=70.0, far=33.0, distance=5.0, gap=0.0)
+    with pytest.raises(SceneError, match="temperature.plate"):
+        Temperature(plate=70.0)
+    with pytest.raises(SceneError, match="temperature.kind: 'hot-plate' follows"):
+        Scene(temperature=Temperature(kind="hot-plate", plate=70.0, far=33.0, distance=5.0))
+    with pytest.raises(SceneError, match="temperature.start"):
+        scene_from_dict(tomllib.loads(HOT_PLATE.format(plane=0.0).replace("far = 33.0", "far = 33.0\nstart = 20.0")))
+
+
+def test_hot_plate_follows_a_falling_strip_on_two_ranks(write_scene, tmp_path):
+    """Let go 1.5 µm above the plate, the strip comes within the 1 µm gap after falling 0.5 µm, at
+    √(2 · 0.5 µm / g) = 0.32 ms. Each step's temperature comes from the state at its start, and the history
+    shows the rule at each recorded state: far at 0.2 ms (fallen 0.2 µm), plate from 0.4 ms (fallen 0.8 µm).
+    2 ranks give the same sequence."""
+    text = HOT_PLATE.format(plane=-1.5e-3).replace("end_time = 4e-4", "end_time = 8e-4")
+    serial = solve(scene_from_dict(tomllib.loads(text)))
+    assert serial.completed, serial.message
+    ranges = [(s["temperature_min"], s["temperature_max"]) for s in serial.steps]
+    assert np.allclose(ranges, [(33.0, 33.0), (33.0, 33.0), (70.0, 70.0), (70.0, 70.0), (70.0, 70.0)],
+                       rtol=0, atol=1e-9)
+    completed = run_cli("run", str(write_scene(text, "hot.toml")), "--out", str(tmp_path / "two"), mpi=2)
+    assert completed.returncode == 0, completed.stderr[-2000:]
+    steps = json.loads((tmp_path / "two" / "summary.json").read_text())["steps"]
+    assert np.allclose([(s["temperature_min"], s["temperature_max"]) for s in steps], ranges, rtol=0, atol=1e-9)
