@@ -204,11 +204,24 @@ def test_friction_slides_or_sticks_as_coulomb_says(write_scene, tmp_path):
     assert steps[-1]["markers"][0][0] - 5.0 == pytest.approx(motion[0.3][1][-1], abs=1e-5)
 
 
+def _kill_session(session: int) -> None:
+    """SIGKILL every process of a session. Open MPI 5 (Debian 13) starts each rank in a process group of its
+    own, so killing mpirun's group left a rank running, busy-waiting on its lost peer, through the rest of
+    the suite (and on, in a reused chroot)."""
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                if os.getsid(int(entry)) == session:
+                    os.kill(int(entry), signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+
+
 def _wait_and_kill(process: subprocess.Popen, history, rows: int, timeout: float = 300.0) -> None:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline and process.poll() is None:
         if history.exists() and len(history.read_text().splitlines()) > rows:
-            os.killpg(process.pid, signal.SIGKILL)
+            _kill_session(process.pid)
             process.wait()
             return
         time.sleep(0.02)
