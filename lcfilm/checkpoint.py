@@ -21,6 +21,7 @@ from mpi4py import MPI
 from .output import write_json_atomic
 
 ARRAYS = ("u", "v", "a")
+OPTIONAL = ("heat",)  # the heat-exchange temperatures, per local cell, where the scene has them
 
 
 class CheckpointError(RuntimeError):
@@ -53,7 +54,8 @@ def write(directory: Path, comm: MPI.Comm, state: dict, records: list[dict], ind
     if comm.rank == 0:
         folder.mkdir(parents=True, exist_ok=True)
     comm.barrier()
-    np.savez(folder / f"state-{index:06d}-rank{comm.rank}.npz", **{k: state[k] for k in ARRAYS})
+    arrays = {k: state[k] for k in ARRAYS + OPTIONAL if k in state}
+    np.savez(folder / f"state-{index:06d}-rank{comm.rank}.npz", **arrays)
     comm.barrier()  # every rank's arrays are on disk before the index points at them
     if comm.rank == 0:
         meta = {"index": index, "ranks": comm.size, "time": state["time"], "time_step": state["step"],
@@ -78,6 +80,6 @@ def read(directory: Path, comm: MPI.Comm, scene) -> tuple[dict, list[dict]]:
     if meta["scene"] != scene_fingerprint(scene):
         raise CheckpointError(f"{directory}: the checkpoint is of another scene (or the scene file changed)")
     with np.load(folder / f"state-{meta['index']:06d}-rank{comm.rank}.npz") as data:
-        state = {k: data[k].copy() for k in ARRAYS}
+        state = {k: data[k].copy() for k in ARRAYS + OPTIONAL if k in data}
     state["time"], state["step"] = meta["time"], meta["time_step"]
     return state, meta["steps"]

@@ -72,8 +72,11 @@ class TimeStepper:
     def state(self) -> dict[str, np.ndarray | float]:
         """What a restart needs (this rank's arrays)."""
         i = self.inertia
-        return {"u": self.problem.u.x.array.copy(), "v": i.v_n.x.array.copy(), "a": i.a_n.x.array.copy(),
-                "time": self.time, "step": self.step}
+        state = {"u": self.problem.u.x.array.copy(), "v": i.v_n.x.array.copy(), "a": i.a_n.x.array.copy(),
+                 "time": self.time, "step": self.step}
+        if self.problem.heat is not None:
+            state["heat"] = self.problem.heat.values.copy()
+        return state
 
     def restore(self, state: dict) -> None:
         i = self.inertia
@@ -87,6 +90,11 @@ class TimeStepper:
         i.u_n.x.array[:] = self.problem.u.x.array
         i.u_n.x.scatter_forward()
         self.time, self.step = float(state["time"]), float(state["step"])
+        if self.problem.heat is not None:
+            heat = state.get("heat")
+            if heat is None or len(heat) != len(self.problem.heat.values):
+                raise CheckpointError("the checkpoint holds no heat-exchange temperatures for this model's cells")
+            self.problem.heat.values = np.asarray(heat, dtype=float).copy()
         self._set_time(self.time)
 
     def _set_time(self, t: float) -> None:
@@ -134,6 +142,8 @@ class TimeStepper:
                 for function in (u, u_n, v_n, a_n):
                     function.x.scatter_forward()
                 self.time += dt
+                if problem.heat is not None:
+                    problem.advance_heat(dt)
                 self._set_time(self.time)
                 outcome = StepOutcome(temperature=problem.temperature, newton_iterations=report.iterations,
                                       step=dt, wall_time_s=elapsed, time=self.time)

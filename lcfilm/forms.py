@@ -24,6 +24,7 @@ from petsc4py import PETSc
 from . import _compat
 from .director import cell_directors
 from .fidelity import Discretisation
+from .heat_exchange import HeatExchange
 from .kinematics import (
     displacement_gradient,
     green_lagrange,
@@ -96,6 +97,10 @@ class FilmProblem:
         self.time = 0.0  # s: a dynamic run's clock (dynamics.TimeStepper)
         # A static solve ramps a temperature field on from the material's reference temperature.
         self.ramp_origin = scene.material.reference_temperature
+        self.heat = None  # the heat-exchange temperatures, per local cell
+        if scene.temperature.kind == "heat-exchange":
+            densities = np.array([scene.ply_material(i).density for i in range(len(scene.plies))])[self.ply_index]
+            self.heat = HeatExchange(scene.temperature, densities, h)
         self.set_temperature(self.temperature_at(0.0, ramp=0.0 if scene.dynamics is None else 1.0))
         self.set_stress_temperature(self.temperature_state)
 
@@ -263,8 +268,34 @@ class FilmProblem:
             return programme.at(time)
         if programme.kind == "hot-plate":  # from the current state's contact set (no ramp: dynamics only)
             return programme.hot_plate(self._contact_distances(programme.contact_gap))
+        if programme.kind == "heat-exchange":  # the cells' own state, advanced by the time stepper
+            return self.heat.values.copy()
         values = programme.field(self.midpoints, time)
         return self.ramp_origin + ramp * (values - self.ramp_origin)
+
+    def cell_gaps(self) -> np.ndarray:
+        """Each local cell's gap (mm) between the film's lower face and the plate, in the current state: at
+        the cell's in-plane position, the lower of the bottom and top faces' nearest nodes (either face may
+        be down), less the plane; 0 where it touches or penetrates. The faces' nodes are gathered from every
+        rank (a column of cells may span ranks)."""
+        from scipy.spatial import cKDTree
+
+        block = self.kin.gdim
+        owned = self.V.dofmap.index_map.size_local
+        nodes = self.kin.reference_points(self.V.tabulate_dof_coordinates()[:owned])
+        height = nodes[:, 2] + self.u.x.array[: owned * block].reshape(-1, block)[:, -1]
+        thickness = self.scene.geometry.thickness.evaluate(nodes[:, 0], nodes[:, 1])
+        lowest = np.full(len(self.midpoints), np.inf)
+        for face in (np.abs(nodes[:, 2]) <= 1e-9 * thickness, np.abs(nodes[:, 2] - thickness) <= 1e-9 * thickness):
+            xy = np.vstack(self.comm.allgather(nodes[face, :2]))
+            z = np.concatenate(self.comm.allgather(height[face]))
+            _, nearest = cKDTree(xy).query(self.midpoints[:, :2])
+            lowest = np.minimum(lowest, z[nearest])
+        return np.maximum(lowest - self.scene.contact.plane, 0.0)
+
+    def advance_heat(self, dt: float) -> None:
+        """The heat-exchange temperatures over a time step, with the gaps of the current (converged) state."""
+        self.heat.advance(dt, self.cell_gaps())
 
     def _contact_distances(self, gap: float) -> np.ndarray:
         """Each local cell's in-plane reference distance (mm) from the region where the film touches the

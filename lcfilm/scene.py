@@ -539,9 +539,10 @@ class Scene:
                     "'table' (time, value), a field, or a uniform one with start == end")
         else:
             require(self.temperature.kind != "table", "temperature.kind", "a table against time needs [dynamics]")
-        if self.temperature.kind == "hot-plate":
+        if self.temperature.kind in ("hot-plate", "heat-exchange"):
             require(self.contact is not None and self.dynamics is not None, "temperature.kind",
-                    "'hot-plate' follows the film's contact with the plate: it needs [contact] and [dynamics]")
+                    f"'{self.temperature.kind}' follows the film's contact with the plate: it needs [contact] and "
+                    "[dynamics]")
         if self.contact is not None and self.contact.friction > 0.0:
             require(self.dynamics is not None, "contact.friction", "friction needs [dynamics]: it resists slip, "
                     "and a static solve has no slip history (expected 0 without [dynamics])")

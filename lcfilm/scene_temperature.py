@@ -11,8 +11,8 @@ import numpy as np
 
 from ._validate import SceneError, check_keys, finite, point, positive, require, scalars
 
-TEMPERATURE_KINDS = ("uniform", "table", "gradient", "function", "hot-plate")
-FIELD_KINDS = ("gradient", "function", "hot-plate")  # temperatures that vary over the film
+TEMPERATURE_KINDS = ("uniform", "table", "gradient", "function", "hot-plate", "heat-exchange")
+FIELD_KINDS = ("gradient", "function", "hot-plate", "heat-exchange")  # temperatures that vary over the film
 DEFAULT_CONTACT_GAP = 1e-3  # mm: how close to the plate a point counts as touching it (hot-plate)
 
 
@@ -34,6 +34,11 @@ class Temperature:
       (and held beyond). Re-evaluated at the start of every time step from the converged state; a film
       touching nowhere is at ``far`` throughout. Its start and end are ``plate`` and ``far``.
 
+    - ``heat-exchange`` (with [contact] and [dynamics]): each cell's temperature follows its own heat balance
+      with the plate and the air (``heat_exchange.py``), from ``initial``; SI inputs ``specific_heat``
+      (J/kg/K), ``air_conductivity`` (W/m/K), ``air_film_coefficient`` (W/m²/K), ``air_gap`` g0 (m). Its
+      start and end are ``initial`` and ``plate``.
+
     A field (gradient, function) in a static solve is ramped on from the material's reference
     temperature; with [dynamics] it acts from the first instant.
     """
@@ -50,6 +55,12 @@ class Temperature:
     far: float | None = None
     distance: float | None = None
     gap: float | None = None
+    air: float | None = None
+    initial: float | None = None
+    specific_heat: float = 1500.0
+    air_conductivity: float = 0.026
+    air_film_coefficient: float = 10.0
+    air_gap: float = 5.0e-6
 
     def __post_init__(self):
         require(self.kind in TEMPERATURE_KINDS, "temperature.kind",
@@ -89,9 +100,23 @@ class Temperature:
                 positive(self.gap, "temperature.gap")
             object.__setattr__(self, "start", float(self.plate))
             object.__setattr__(self, "end", float(self.far))
-        else:
-            for name in ("plate", "far", "distance", "gap"):
+        elif self.kind == "heat-exchange":
+            for name in ("plate", "air", "initial"):
+                require(getattr(self, name) is not None, f"temperature.{name}", "required for kind = 'heat-exchange'")
+                finite(getattr(self, name), f"temperature.{name}")
+            for name in ("specific_heat", "air_conductivity", "air_gap"):
+                positive(getattr(self, name), f"temperature.{name}")
+            finite(self.air_film_coefficient, "temperature.air_film_coefficient")
+            require(self.air_film_coefficient >= 0.0, "temperature.air_film_coefficient",
+                    f"expected >= 0, got {self.air_film_coefficient!r}")
+            for name in ("far", "distance", "gap"):
                 require(getattr(self, name) is None, f"temperature.{name}", "only kind = 'hot-plate' takes it")
+            object.__setattr__(self, "start", float(self.initial))
+            object.__setattr__(self, "end", float(self.plate))
+        if self.kind not in ("hot-plate", "heat-exchange"):
+            for name in ("plate", "far", "distance", "gap", "air", "initial"):
+                require(getattr(self, name) is None, f"temperature.{name}",
+                        "only kind = 'hot-plate' or 'heat-exchange' takes it")
         finite(self.start, "temperature.start")
         finite(self.end, "temperature.end")
 
@@ -113,7 +138,7 @@ class Temperature:
     @property
     def span(self) -> tuple[float, float]:
         """The lowest and highest temperatures of the programme."""
-        values = (self.start, self.end, *self.value)
+        values = (self.start, self.end, *self.value, *((self.air,) if self.air is not None else ()))
         return min(values), max(values)
 
     def at(self, time: float) -> float:
@@ -142,18 +167,20 @@ class Temperature:
 
 def temperature_from_dict(data: dict) -> Temperature:
     p = "temperature"
-    check_keys(data, {"kind", "start", "end", "time", "value", "from", "to", "plate", "far", "distance", "gap"}, p)
-    kwargs = scalars(data, {"kind": str, "start": float, "end": float, "plate": float, "far": float,
-                            "distance": float, "gap": float}, p)
+    numbers = ("start", "end", "plate", "far", "distance", "gap", "air", "initial", "specific_heat",
+               "air_conductivity", "air_film_coefficient", "air_gap")
+    check_keys(data, {"kind", "time", "value", "from", "to", *numbers}, p)
+    kwargs = scalars(data, {"kind": str, **{name: float for name in numbers}}, p)
     require(kwargs.get("kind") != "function", f"{p}.kind", "'function' is for the Python API (a callable); in "
             "a scene file, expected one of uniform, table, gradient")
     for key in ("from", "to"):
         if key in data:
             kwargs[f"{key}_point"] = point(data[key], f"{p}.{key}")
-    if kwargs.get("kind") in ("table", "hot-plate"):
+    if kwargs.get("kind") in ("table", "hot-plate", "heat-exchange"):
         for key in ("start", "end"):
             require(key not in data, f"{p}.{key}", f"a {kwargs['kind']} temperature's start and end are derived "
-                    "(a table's first and last values; a hot plate's plate and far)")
+                    "(a table's first and last values; a hot plate's plate and far; a heat exchange's initial and "
+                    "plate)")
     for key in ("time", "value"):
         if key in data:
             values = data[key]

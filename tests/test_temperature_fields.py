@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
 from dataclasses import replace
 
 import numpy as np
 import pytest
 import tomllib
-from conftest import run_cli
+from conftest import lcfilm_command, run_cli
+from test_dynamics import _wait_and_kill
 
 from lcfilm.api import solve
 from lcfilm.models import choose
@@ -160,3 +163,107 @@ def test_hot_plate_follows_a_falling_strip_on_two_ranks(write_scene, tmp_path):
     assert completed.returncode == 0, completed.stderr[-2000:]
     steps = json.loads((tmp_path / "two" / "summary.json").read_text())["steps"]
     assert np.allclose([(s["temperature_min"], s["temperature_max"]) for s in steps], ranges, rtol=0, atol=1e-9)
+
+
+# The heat balance, on a strip unmoved by temperature (α = 0): lying on the plate, or clamped flat at a gap.
+HEAT_EXCHANGE = """
+name = "heat exchange"
+[geometry]
+length = 10.0
+width = 1.0
+thickness = 0.02
+[material]
+alpha_parallel = 0.0
+alpha_perpendicular = 0.0
+density = 1.2e-9
+[temperature]
+kind = "heat-exchange"
+plate = 70.0
+air = 25.0
+initial = 25.0
+specific_heat = 1500.0
+air_conductivity = 0.026
+air_film_coefficient = 10.0
+air_gap = 5e-6
+[supports]
+clamp = "{clamp}"
+{gravity}
+[contact]
+plane = {plane}
+[dynamics]
+end_time = {end}
+time_step = 1e-3
+[model]
+fidelity = "fast"
+"""
+
+
+def _exchange_closed_form(gap_mm: float, t: np.ndarray) -> np.ndarray:
+    """T(t) at a fixed gap, from the balance's own closed form (SI): T_eq + (T0 − T_eq) exp(−t/τ)."""
+    H = 0.026 / (gap_mm * 1e-3 + 5e-6)
+    capacity = 1200.0 * 1500.0 * 20e-6  # ρ c h, J/(m² K)
+    equilibrium = (H * 70.0 + 10.0 * 25.0) / (H + 10.0)
+    return equilibrium + (25.0 - equilibrium) * np.exp(-t * (H + 10.0) / capacity)
+
+
+def test_heat_exchange_of_a_film_lying_on_the_plate_approaches_it_exponentially():
+    """Touching (g = 0): τ = ρ c h / (k_air/g0 + h_air) = 6.9 ms, T_eq = 69.91 °C; exact at every step."""
+    text = HEAT_EXCHANGE.format(clamp="none", gravity="[gravity]", plane=0.0, end=0.05)
+    result = solve(scene_from_dict(tomllib.loads(text)))
+    assert result.completed, result.message
+    t = np.array([s["time"] for s in result.steps])
+    expected = _exchange_closed_form(0.0, t)
+    for key in ("temperature_min", "temperature_max"):
+        assert np.allclose([s[key] for s in result.steps], expected, rtol=0, atol=1e-9)
+    assert result.steps[-1]["temperature_min"] > 69.8  # 7 τ
+
+
+def test_heat_exchange_of_a_film_held_at_a_gap_settles_on_its_steady_profile(write_scene, tmp_path):
+    """Clamped flat 0.2 mm above the plate (H = 0.127 kW/m²/K, τ = 262 ms): the same closed form, and
+    after 5 s (19 τ) the steady T_eq(g) = (H T_plate + h_air T_air)/(H + h_air) = 66.70 °C."""
+    text = HEAT_EXCHANGE.format(clamp="x-min", gravity="", plane=-0.2, end=5.0).replace(
+        "time_step = 1e-3", "time_step = 0.05\nmax_step = 0.05")
+    result = solve(scene_from_dict(tomllib.loads(text)))
+    assert result.completed, result.message
+    t = np.array([s["time"] for s in result.steps])
+    assert np.allclose([s["temperature_max"] for s in result.steps], _exchange_closed_form(0.2, t), rtol=0,
+                       atol=1e-9)
+    H = 0.026 / (0.2e-3 + 5e-6)
+    assert result.steps[-1]["temperature_min"] == pytest.approx((H * 70.0 + 250.0) / (H + 10.0), abs=1e-4)
+    # Two ranks (the faces' nodes gathered from both): the same temperatures.
+    completed = run_cli("run", str(write_scene(text, "gap.toml")), "--out", str(tmp_path / "two"), mpi=2)
+    assert completed.returncode == 0, completed.stderr[-2000:]
+    steps = json.loads((tmp_path / "two" / "summary.json").read_text())["steps"]
+    assert np.allclose([s["temperature_max"] for s in steps], [s["temperature_max"] for s in result.steps],
+                       rtol=0, atol=1e-9)
+
+
+def test_heat_exchange_is_checked():
+    with pytest.raises(SceneError, match="temperature.initial"):
+        Temperature(kind="heat-exchange", plate=70.0, air=25.0)
+    with pytest.raises(SceneError, match="temperature.air_gap"):
+        Temperature(kind="heat-exchange", plate=70.0, air=25.0, initial=25.0, air_gap=0.0)
+    with pytest.raises(SceneError, match="temperature.far"):
+        Temperature(kind="heat-exchange", plate=70.0, air=25.0, initial=25.0, far=30.0)
+    with pytest.raises(SceneError, match="temperature.air"):
+        Temperature(air=25.0)
+
+
+def test_a_killed_heat_exchange_run_resumes_to_the_same_temperatures(write_scene, tmp_path):
+    """The cells' temperatures are state: they go into the checkpoint, and a resumed run repeats the
+    uninterrupted one bit for bit."""
+    text = HEAT_EXCHANGE.format(clamp="none", gravity="[gravity]", plane=0.0, end=0.3)
+    text += "[output]\ncheckpoint_every = 10\n"
+    scene_file = write_scene(text, "heat.toml")
+    full, part = tmp_path / "full", tmp_path / "part"
+    assert run_cli("run", str(scene_file), "--out", str(full)).returncode == 0
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    process = subprocess.Popen(lcfilm_command() + ["run", str(scene_file), "--out", str(part)],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, start_new_session=True)
+    _wait_and_kill(process, part / "history.csv", rows=45)
+    resumed = run_cli("run", "--resume", str(part))
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    a = json.loads((full / "summary.json").read_text())["steps"]
+    b = json.loads((part / "summary.json").read_text())["steps"]
+    assert [s["temperature_min"] for s in a] == [s["temperature_min"] for s in b]
+    assert len(a) == len(b) > 300
