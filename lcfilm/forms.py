@@ -11,6 +11,7 @@ a large rotation step produces no spurious membrane stress. Setting
 
 from __future__ import annotations
 
+import functools
 import logging
 
 import dolfinx
@@ -273,6 +274,18 @@ class FilmProblem:
         values = programme.field(self.midpoints, time)
         return self.ramp_origin + ramp * (values - self.ramp_origin)
 
+    @functools.cached_property
+    def _node_reference(self) -> np.ndarray:
+        """Reference positions (n, 3) of the displacement's nodes on this rank, owned then ghosts."""
+        return self.kin.reference_points(self.V.tabulate_dof_coordinates())
+
+    def _owned_heights(self) -> tuple[np.ndarray, np.ndarray]:
+        """The owned nodes' reference positions and their deformed heights z + u_z (z is the last component)."""
+        block = self.kin.gdim
+        owned = self.V.dofmap.index_map.size_local
+        return self._node_reference[:owned], (self._node_reference[:owned, 2]
+                                              + self.u.x.array[: owned * block].reshape(-1, block)[:, -1])
+
     def cell_gaps(self) -> np.ndarray:
         """Each local cell's gap (mm) between the film's lower face and the plate, in the current state: at
         the cell's in-plane position, the lower of the bottom and top faces' nearest nodes (either face may
@@ -280,10 +293,7 @@ class FilmProblem:
         rank (a column of cells may span ranks)."""
         from scipy.spatial import cKDTree
 
-        block = self.kin.gdim
-        owned = self.V.dofmap.index_map.size_local
-        nodes = self.kin.reference_points(self.V.tabulate_dof_coordinates()[:owned])
-        height = nodes[:, 2] + self.u.x.array[: owned * block].reshape(-1, block)[:, -1]
+        nodes, height = self._owned_heights()
         thickness = self.scene.geometry.thickness.evaluate(nodes[:, 0], nodes[:, 1])
         lowest = np.full(len(self.midpoints), np.inf)
         for face in (np.abs(nodes[:, 2]) <= 1e-9 * thickness, np.abs(nodes[:, 2] - thickness) <= 1e-9 * thickness):
@@ -304,16 +314,12 @@ class FilmProblem:
         distance to the nearest touching node less that to their nearest node (a cell's half-width, about)."""
         from scipy.spatial import cKDTree
 
-        block = self.kin.gdim
-        imap = self.V.dofmap.index_map
-        nodes = self.kin.reference_points(self.V.tabulate_dof_coordinates())  # owned and ghosts
-        owned = imap.size_local
-        height = nodes[:owned, 2] + self.u.x.array[: owned * block].reshape(-1, block)[:, -1]
-        touching = np.vstack(self.comm.allgather(nodes[:owned][height - self.scene.contact.plane <= gap, :2]))
+        owned, height = self._owned_heights()
+        touching = np.vstack(self.comm.allgather(owned[height - self.scene.contact.plane <= gap, :2]))
         if len(touching) == 0:
             return np.full(len(self.midpoints), np.inf)
         to_region, _ = cKDTree(touching).query(self.midpoints[:, :2])
-        to_nearest, _ = cKDTree(nodes[:, :2]).query(self.midpoints[:, :2])
+        to_nearest, _ = cKDTree(self._node_reference[:, :2]).query(self.midpoints[:, :2])
         return np.maximum(to_region - to_nearest, 0.0)
 
     @property

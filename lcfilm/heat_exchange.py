@@ -40,11 +40,7 @@ class HeatExchange:
         """H(g) = k_air / (g + g0), N/(mm s K)."""
         return self.conductivity / (np.maximum(gaps, 0.0) + self.air_gap)
 
-    def equilibrium(self, gaps: np.ndarray) -> np.ndarray:
-        H = self.coefficient(gaps)
-        return (H * self.programme.plate + self.film_coefficient * self.programme.air) / (H + self.film_coefficient)
-
     def advance(self, dt: float, gaps: np.ndarray) -> None:
-        rate = (self.coefficient(gaps) + self.film_coefficient) / self.capacity
-        target = self.equilibrium(gaps)
-        self.values = target + (self.values - target) * np.exp(-dt * rate)
+        H, h_air = self.coefficient(gaps), self.film_coefficient
+        target = (H * self.programme.plate + h_air * self.programme.air) / (H + h_air)  # T_eq
+        self.values = target + (self.values - target) * np.exp(-dt * (H + h_air) / self.capacity)
