@@ -260,9 +260,10 @@ def test_killed_run_resumes_to_the_same_answer(ranks, write_scene, tmp_path):
         assert np.allclose(x["markers"], y["markers"], rtol=0, atol=tolerance)
     if ranks == 1:  # the whole history, character for character
         assert (full / "history.csv").read_text() == (part / "history.csv").read_text()
-    if ranks == 2:  # the same answers as the serial run
+    if ranks == 2:  # the same answers as the serial run, to what Newton's tolerances leave (as above: the
+        # serial and 2-rank runs' Newton iteration counts differ at a few steps, 1 against 2 or 2 against 3)
         serial = solve(_scene(DROPPED.format(end_time=0.06))).final
-        assert np.allclose(b["final"]["tip"], serial["tip"], rtol=0, atol=1e-8)
+        assert np.allclose(b["final"]["tip"], serial["tip"], rtol=0, atol=tolerance)
         assert b["final"]["total_energy"] == pytest.approx(serial["total_energy"], rel=1e-6)
 
 

@@ -17,6 +17,18 @@ thousandth of the film's own through-thickness stiffness, soft enough to leave t
 conditioning alone, and stiff enough that a film resting on the plate sinks by ρ g h / k, about
 10⁻⁷ of its thickness (the run reports the largest penetration it finds).
 
+A dynamic step under gravity with the auto penalty adds a soft first slope: the law is
+k_s f(p) + (k − k_s) f(p − 10ε) with k_s ε = 8 ρ g h. Measured on the 30 mm triangle lying on the plate:
+with k alone a film at rest sinks only 2√(ε ρ g h / k) ≈ 0.03 ε, deep in the ramp's quadratic start
+where its slope vanishes. Each Newton step first threw the touching points to p ≈ ε, and Newton on
+p²/(4ε) only halves p per iteration: the residual fell by ¼ per iteration whatever ε or ρ∞, 10.75
+iterations a step, steps of 50 µs. With the soft slope a film at rest sits at p ≈ 0.7ε, where the slope
+is a third of k_s, and Newton converges quadratically again (3 ms of the triangle: 7 steps instead of
+57). A contact line carrying up to 70 times the film's weight per area stays on the soft slope, within
+the 1 % bound (10ε); beyond it the full penalty takes impacts. (With the full penalty from 4ε instead,
+contact lines sat at the second ramp's start, whose slope is again nearly zero next to k: 35 steps.)
+The law stays convex, so the argument below (an impact only loses energy) holds.
+
 Friction (``friction`` μ > 0, dynamics only) is Coulomb's, regularised by the slip rate: the traction
 −μ k f(p) ṡ/√(|ṡ|² + v_ε²), ṡ = (u_{n+1} − u_n)_t / Δt the in-plane slip rate and v_ε = ``slip_speed``;
 the full μ p opposes slip faster than v_ε, so a film that should stick creeps at about v_ε.
@@ -29,6 +41,7 @@ its height (measured: the contact switched on inside steps and did net positive 
 
 from __future__ import annotations
 
+import numpy as np
 import ufl
 from mpi4py import MPI
 
@@ -36,6 +49,8 @@ from . import Context
 
 AUTO_PENALTY = 1e-3
 SMOOTHING = 1e-3  # ε of the ramp, per thinnest thickness
+REST_RAMP = 8.0  # dynamics under gravity: the first slope k_s, with k_s ε = REST_RAMP ρ g h …
+STIFF_ONSET = 30.0  # … up to this many ε (3 % of the thickness), then the full penalty
 
 
 class PlateContact:
@@ -44,37 +59,63 @@ class PlateContact:
     def __init__(self, section, context: Context):
         self.c = context
         self.plane = float(section.plane)
+        self.smoothing = SMOOTHING * context.reference_thickness if context.u_previous is not None else 0.0
         if section.penalty == "auto":
             self.penalty = AUTO_PENALTY * context.stiffness / context.reference_thickness
         else:
             self.penalty = float(section.penalty)
-        self.smoothing = SMOOTHING * context.reference_thickness if context.u_previous is not None else 0.0
+        # Dynamics under gravity: a soft first slope, so that a film at rest sits on the ramp where its
+        # slope is well away from zero (see the module's docstring); the full penalty from STIFF_ONSET ε.
+        self.rest_penalty = self.penalty
+        scene = context.scene
+        if self.smoothing > 0.0 and scene.gravity is not None and section.penalty == "auto":
+            density = max(scene.ply_material(i).density for i in range(len(scene.plies)))
+            weight = density * float(np.linalg.norm(scene.gravity.g)) * context.reference_thickness
+            self.rest_penalty = min(self.penalty, REST_RAMP * weight / self.smoothing)
         self.friction = float(section.friction) if context.u_previous is not None else 0.0
         self.slip_speed = float(section.slip_speed)
 
     def _depth(self):
         return self.plane - self.c.position[2]
 
-    def _ramp(self):
-        """f(p): the pressure per unit penalty."""
-        p, eps = self._depth(), self.smoothing
+    def _laws(self):
+        """(stiffness, onset) pairs whose ramps sum to the contact law."""
+        if self.rest_penalty == self.penalty:
+            return ((self.penalty, 0.0),)
+        return ((self.rest_penalty, 0.0), (self.penalty - self.rest_penalty, STIFF_ONSET * self.smoothing))
+
+    def _ramp(self, p):
+        """f(p): the pressure per unit penalty of one ramp."""
+        eps = self.smoothing
         if eps == 0.0:
             return ufl.max_value(p, 0.0)
         return ufl.conditional(ufl.le(p, 0.0), 0.0, ufl.conditional(ufl.ge(p, 2.0 * eps), p - eps, p**2 / (4.0 * eps)))
 
-    def _ramp_slope(self):
-        p, eps = self._depth(), self.smoothing
+    def _ramp_slope(self, p):
+        eps = self.smoothing
         if eps == 0.0:  # active where the surface touches or penetrates: held from the first iteration
             return ufl.conditional(ufl.ge(p, 0.0), 1.0, 0.0)
         return ufl.conditional(ufl.le(p, 0.0), 0.0, ufl.conditional(ufl.ge(p, 2.0 * eps), 1.0, p / (2.0 * eps)))
 
-    def _potential(self):
-        """Φ(p) = ∫ f: the contact energy per unit penalty and area."""
-        p, eps = self._depth(), self.smoothing
+    def _ramp_potential(self, p):
+        """Φ(p) = ∫ f: the energy per unit penalty and area of one ramp."""
+        eps = self.smoothing
         if eps == 0.0:
             return 0.5 * ufl.max_value(p, 0.0) ** 2
         return ufl.conditional(ufl.le(p, 0.0), 0.0, ufl.conditional(
             ufl.ge(p, 2.0 * eps), 0.5 * (p - eps) ** 2 + eps**2 / 6.0, p**3 / (12.0 * eps)))
+
+    def pressure(self):
+        p = self._depth()
+        return sum(k * self._ramp(p - onset) for k, onset in self._laws())
+
+    def _pressure_slope(self):
+        p = self._depth()
+        return sum(k * self._ramp_slope(p - onset) for k, onset in self._laws())
+
+    def _potential(self):
+        p = self._depth()
+        return sum(k * self._ramp_potential(p - onset) for k, onset in self._laws())
 
     def _slip_rate(self):
         """The in-plane slip rate over the step, (u_{n+1} − u_n)_t / Δt (mm/s)."""
@@ -87,26 +128,25 @@ class PlateContact:
         c, rate = self.c, self._slip_rate()
         direction = rate / ufl.sqrt(ufl.dot(rate, rate) + self.slip_speed**2)
         test = c.vector(c.v)
-        pressure = self.penalty * self._ramp()
-        return self.friction * pressure * ufl.dot(direction, ufl.as_vector([test[0], test[1]])) * c.ds
+        return self.friction * self.pressure() * ufl.dot(direction, ufl.as_vector([test[0], test[1]])) * c.ds
 
     def residual(self) -> ufl.Form:
-        normal = -self.penalty * self._ramp() * self.c.vector(self.c.v)[2] * self.c.ds
+        normal = -self.pressure() * self.c.vector(self.c.v)[2] * self.c.ds
         return normal + self._friction_residual() if self.friction > 0.0 else normal
 
     def jacobian(self) -> ufl.Form:
-        stiffness = self.penalty * self.c.end_scale * self._ramp_slope()
+        stiffness = self.c.end_scale * self._pressure_slope()
         normal = stiffness * self.c.vector(self.c.du)[2] * self.c.vector(self.c.v)[2] * self.c.ds
         if self.friction == 0.0:
             return normal
         return normal + ufl.derivative(self._friction_residual(), self.c.u, self.c.du)
 
     def energies(self) -> dict:
-        return {"contact_energy": self.c.energy_factor * self.penalty * self._potential() * self.c.ds}
+        return {"contact_energy": self.c.energy_factor * self._potential() * self.c.ds}
 
     def quantities(self) -> dict:
         touching = ufl.conditional(ufl.gt(self._depth(), 0.0), 1.0, 0.0)
-        return {"contact_force": self.c.energy_factor * self.penalty * self._ramp() * self.c.ds,
+        return {"contact_force": self.c.energy_factor * self.pressure() * self.c.ds,
                 "contact_area": self.c.energy_factor * touching * self.c.ds}
 
 
