@@ -18,6 +18,7 @@ from .dynamics import TimeStepper
 from .forms import FilmProblem
 from .mesh import MeshSpec, build_mesh
 from .metrics import Centerline, CenterlineShape, Markers, MidSurface, centerline_self_contact, describe_shape
+from .motion import describe_motion
 from .output import ResultsWriter, versions
 from .scene import Scene
 from .solver import NewtonSolver
@@ -45,6 +46,7 @@ class Result:
     warnings: list[str] = field(default_factory=list)  # what the model may not answer well (checks.py)
     stability: dict = field(default_factory=lambda: {"checked": False})  # stability.StabilityMonitor.describe()
     dynamics: dict | None = None  # a dynamic run's energy balance
+    motion: dict | None = None  # a dynamic run on a plate: lifted, rocking, toppled, at rest (motion.py)
 
     @property
     def completed(self) -> bool:
@@ -59,7 +61,7 @@ class Result:
                 "ranks": MPI.COMM_WORLD.size if self.problem is None else self.problem.comm.size,
                 "dofs": self.dofs, "wall_time_s": self.wall_time_s, "model": self.discretisation,
                 "self_intersection": self.self_intersection, "warnings": self.warnings,
-                "stability": self.stability, "dynamics": self.dynamics,
+                "stability": self.stability, "dynamics": self.dynamics, "motion": self.motion,
                 "time_split": self.time_split, "steps": self.steps,
                 "final": self.final}
 
@@ -223,6 +225,7 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
         _penetration_warning(result)
         if problem.inertia is not None and len(result.steps) > 1:
             _energy_warning(result)
+        result.motion = describe_motion(scene, result.steps)
         if surface is not None and len(result.steps) > 1:
             result.steps[-1]["shape_fit"] = _shape_fit(surface, problem)
         if monitor is not None:

@@ -112,6 +112,9 @@ def cmd_run(args) -> int:
     at = f"t = {final.get('time', 0.0):.6g} s, " if scene.dynamics is not None else ""
     say(f"  DOFs {result.dofs}, {len(result.steps) - 1} steps, {result.wall_time_s:.1f} s on {MPI.COMM_WORLD.size} "
         f"rank(s); final {at}T = {final.get('temperature', float('nan')):.6g} °C, turns {final.get('turns', 0.0):.6g}")
+    if result.motion is not None:
+        m = result.motion
+        say(f"  motion: {m['classification']} ({m['reason']}); {m['cycles']} cycle(s), lift {m['lift_max_mm']:.3g} mm")
     say(f"  results in {out}")
     return 0 if result.completed else 1
 

@@ -1,0 +1,156 @@
+"""What a film on a plate did, read from its history: lifted, rocked, toppled flat or came to rest curled.
+
+The seed's observables (its Figs. 4.3 and 4.5) are a tip's height above the plate against time, the
+number of rocking cycles, the mean speed of the forward motion (the tip rising away from the plate,
+i → ii) and the final state. Here they come from the tracked points' trajectories (``output.markers``,
+else the centerline's tip), with thresholds that are stated in the result:
+
+- a *swing* is a rise or fall of a point's height between turning points by at least ``swing`` (a
+  hysteresis, so that chatter and round-off are not counted); the tracked point is the one whose height
+  varies most;
+- a *rocking cycle* is a fall followed by a rise; the rise that first lifts the point off a flat start
+  is the curl-up, not a cycle;
+- the *forward speed* of a rise is the length of the point's 3D path over it divided by its duration;
+- at the end the film is *at rest* when every tracked point moves slower than ``rest_speed`` over the
+  last ``rest_window`` of the run, and *flat* when every one is within ``flat`` of the plate.
+
+Classification: a film still moving at the end is ``rocking`` (at least one cycle) or ``unresolved``
+(no cycle to show: the run was too short to tell, and the result says so instead of guessing); a film at
+rest ``never lifted`` (no point rose by a swing), ``toppled flat`` (lifted, then flat) or is ``at rest
+curled`` (lifted, not flat).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import positive, require
+
+CLASSES = ("never lifted", "toppled flat", "at rest curled", "rocking", "unresolved")
+
+
+@dataclass(frozen=True)
+class MotionCriteria:
+    """Thresholds (mm, mm/s, s) of the classification."""
+
+    swing: float
+    flat: float
+    rest_speed: float = 1.0
+    rest_window: float = 0.1  # of the run's duration
+
+    def __post_init__(self):
+        positive(self.swing, "motion.swing")
+        positive(self.flat, "motion.flat")
+        positive(self.rest_speed, "motion.rest_speed")
+        require(0.0 < self.rest_window <= 1.0, "motion.rest_window",
+                f"expected a fraction in (0, 1], got {self.rest_window}")
+
+    @classmethod
+    def for_film(cls, area: float, thickness: float) -> MotionCriteria:
+        """Defaults from the film's size √area and thickness: a swing is 2 % of the size (and at least ten
+        thicknesses), flat is within 5 % of the size (1 mm for the seed's 30 mm triangle)."""
+        size = area**0.5
+        return cls(swing=max(0.02 * size, 10.0 * thickness), flat=0.05 * size)
+
+
+def turning_points(height: np.ndarray, swing: float) -> list[int]:
+    """Indices of the alternating extremes of ``height`` (a zig-zag filter): consecutive ones differ by at
+    least ``swing``. The first is where the first such move starts, the last where the last one ends."""
+    lowest = highest = 0
+    points: list[int] = []
+    direction = 0  # +1 rising, −1 falling, 0 before the first move of a swing
+    extreme = 0
+    for i in range(1, len(height)):
+        if direction == 0:
+            lowest = i if height[i] < height[lowest] else lowest
+            highest = i if height[i] > height[highest] else highest
+            if height[highest] - height[lowest] >= swing:
+                rising = highest > lowest
+                points, direction = [lowest if rising else highest], 1 if rising else -1
+                extreme = highest if rising else lowest
+        elif direction * (height[i] - height[extreme]) >= 0:
+            extreme = i
+        elif direction * (height[extreme] - height[i]) >= swing:
+            points.append(extreme)
+            direction, extreme = -direction, i
+    if direction != 0:
+        points.append(extreme)
+    return points
+
+
+def _path_length(positions: np.ndarray) -> float:
+    return float(np.sum(np.linalg.norm(np.diff(positions, axis=0), axis=1)))
+
+
+def classify(times, points, plane: float, thickness: float, criteria: MotionCriteria) -> dict:
+    """``times`` (n,) s and ``points`` (n, m, 3) mm: the tracked points' mid-thickness positions."""
+    t = np.asarray(times, dtype=float)
+    x = np.asarray(points, dtype=float).reshape(len(t), -1, 3)
+    require(len(t) >= 2, "motion.history", f"expected at least two recorded states, got {len(t)}")
+    heights = x[:, :, 2] - plane - 0.5 * thickness  # of the mid-surface above a film lying on the plate
+    tracked = int(np.argmax(np.ptp(heights, axis=0)))
+    h = heights[:, tracked]
+    turns = turning_points(h, criteria.swing)
+    moves = [(a, b) for a, b in zip(turns, turns[1:])]
+    rises = [(a, b) for a, b in moves if h[b] > h[a]]
+    cycles = sum(1 for (a, b), (c, d) in zip(moves, moves[1:]) if h[b] < h[a] and h[d] > h[c])
+    lifted = bool(rises)
+    # The curl-up: a first move that rises from a flat start.
+    curl = moves[0] if moves and h[moves[0][1]] > h[moves[0][0]] and abs(h[moves[0][0]]) < criteria.flat else None
+    rocking_rises = rises[1:] if curl is not None else rises
+
+    def speed(move) -> float:
+        a, b = move
+        return _path_length(x[a:b + 1, tracked]) / (t[b] - t[a])
+
+    window_start = t[-1] - criteria.rest_window * (t[-1] - t[0])
+    last = max(int(np.searchsorted(t, window_start, side="right")) - 1, 0)
+    last = min(last, len(t) - 2)
+    final_speed = float(np.max(np.linalg.norm(x[-1] - x[last], axis=1)) / (t[-1] - t[last]))
+    at_rest = final_speed < criteria.rest_speed
+    flat = bool(np.all(np.abs(heights[-1]) < criteria.flat))
+    if not at_rest:
+        if cycles >= 1:
+            kind, why = "rocking", f"{cycles} fall-and-rise cycle(s), still moving at the end"
+        else:
+            kind = "unresolved"
+            why = (f"the run ended at t = {t[-1]:.4g} s with the film still moving ({final_speed:.3g} mm/s over the "
+                   "last window) and no rocking cycle yet: too short to classify")
+    elif not lifted:
+        kind, why = "never lifted", f"at rest, and no tracked point rose by {criteria.swing:.3g} mm"
+    elif flat:
+        kind, why = "toppled flat", "it lifted, then came to rest with every tracked point near the plate"
+    else:
+        kind, why = "at rest curled", "it lifted and came to rest with tracked points off the plate"
+    speeds = [speed(r) for r in rocking_rises]
+    return {
+        "classification": kind,
+        "reason": why,
+        "cycles": cycles,
+        "tracked_point": tracked,
+        "lift_max_mm": float(np.max(heights)),
+        "curl_up_speed_mm_s": speed(curl) if curl is not None else None,
+        "forward_tip_speed_mm_s": float(np.mean(speeds)) if speeds else None,
+        "forward_tip_speed_spread": float(np.std(speeds) / np.mean(speeds)) if len(speeds) > 1 else None,
+        "final_heights_mm": heights[-1].tolist(),
+        "final_speed_mm_s": final_speed,
+        "turning_points_s": [float(t[i]) for i in turns],
+        "duration_s": float(t[-1] - t[0]),
+        "criteria": {"swing_mm": criteria.swing, "flat_mm": criteria.flat, "rest_speed_mm_s": criteria.rest_speed,
+                     "rest_window": criteria.rest_window},
+    }
+
+
+def describe_motion(scene, steps: list[dict]) -> dict | None:
+    """The classification of a dynamic run on a plate (``None`` for any other run or fewer than two states)."""
+    if scene.dynamics is None or scene.contact is None or len(steps) < 2:
+        return None
+    key = "markers" if scene.output.markers else "tip"
+    points = [s[key] for s in steps]
+    criteria = MotionCriteria.for_film(scene.geometry.area(), scene.geometry.thickness.minimum())
+    motion = classify([s["time"] for s in steps], points, scene.contact.plane, scene.geometry.thickness.minimum(),
+                      criteria)
+    motion["points"] = key
+    return motion

@@ -1,0 +1,92 @@
+"""The motion classification (lcfilm/motion.py) on trajectories whose answer is known by construction."""
+
+import numpy as np
+import pytest
+
+from lcfilm._validate import SceneError
+from lcfilm.motion import MotionCriteria, classify, turning_points
+
+H = 0.02  # film thickness, mm
+CRITERIA = MotionCriteria(swing=0.5, flat=1.0, rest_speed=1.0, rest_window=0.1)
+
+
+def _points(t, *heights, x=None):
+    """Trajectories (n, m, 3) of points moving vertically with the given mid-surface heights."""
+    columns = []
+    for h in heights:
+        p = np.zeros((len(t), 3))
+        p[:, 0] = 0.0 if x is None else x(t)
+        p[:, 2] = h + 0.5 * H
+        columns.append(p)
+    return np.stack(columns, axis=1)
+
+
+def test_turning_points_ignore_wiggles_smaller_than_a_swing():
+    t = np.linspace(0.0, 2.0, 2001)
+    h = 4.0 * (1.0 - np.cos(2.0 * np.pi * t)) + 0.2 * np.sin(2.0 * np.pi * 37.0 * t)
+    turns = turning_points(h, swing=0.5)
+    # Extremes near t = 0, 0.5, 1, 1.5, 2: the 37 Hz wiggle (0.4 mm peak to peak) is filtered out.
+    assert len(turns) == 5
+    assert np.allclose(t[turns], [0.0, 0.5, 1.0, 1.5, 2.0], atol=0.02)
+
+
+def test_rocking_counts_cycles_and_the_forward_speed():
+    period = 0.2  # s
+    t = np.linspace(0.0, 3.25 * period, 3251)
+    h = 4.0 * (1.0 - np.cos(2.0 * np.pi * t / period))  # curls up from flat, then rocks 0 ↔ 8 mm
+    motion = classify(t, _points(t, h, 0.1 * h), 0.0, H, CRITERIA)
+    assert motion["classification"] == "rocking"
+    assert motion["cycles"] == 3
+    assert motion["tracked_point"] == 0
+    # Every rise after the curl-up climbs 8 mm in half a period (the last one 4 mm in a quarter).
+    assert motion["forward_tip_speed_mm_s"] == pytest.approx(16.0 / period, rel=1e-6)
+    assert motion["curl_up_speed_mm_s"] == pytest.approx(16.0 / period, rel=1e-6)
+    assert motion["lift_max_mm"] == pytest.approx(8.0, rel=1e-6)
+
+
+def test_a_curved_path_counts_its_length():
+    t = np.linspace(0.0, 1.0, 1001)
+    h = 3.0 * (1.0 - np.cos(2.0 * np.pi * t))
+    motion = classify(t, _points(t, h, x=lambda t: 8.0 * np.sin(2.0 * np.pi * t)), 0.0, H, CRITERIA)
+    # It curls up (t ≤ 0.5) along a curved path and falls back, still moving at the end: no cycle yet.
+    assert motion["cycles"] == 0
+    assert motion["classification"] == "unresolved"
+    fine = np.linspace(0.0, 0.5, 100001)
+    x, z = 8.0 * np.sin(2.0 * np.pi * fine), 3.0 * (1.0 - np.cos(2.0 * np.pi * fine))
+    length = np.sum(np.hypot(np.diff(x), np.diff(z)))
+    assert motion["curl_up_speed_mm_s"] == pytest.approx(length / 0.5, rel=1e-4)
+
+
+def test_toppled_flat_at_rest_curled_and_never_lifted():
+    t = np.linspace(0.0, 1.0, 1001)
+    rise = np.minimum(t / 0.1, 1.0)
+    toppled = 6.0 * rise * np.exp(-np.maximum(t - 0.1, 0.0) / 0.05)
+    motion = classify(t, _points(t, toppled), 0.0, H, CRITERIA)
+    assert motion["classification"] == "toppled flat" and motion["cycles"] == 0
+    curled = 6.0 * rise
+    assert classify(t, _points(t, curled), 0.0, H, CRITERIA)["classification"] == "at rest curled"
+    lying = 1e-3 * np.sin(50.0 * t)
+    assert classify(t, _points(t, lying), 0.0, H, CRITERIA)["classification"] == "never lifted"
+    # The plate's height and the film's half thickness are taken off: a film lying on a plate at z = 2.
+    motion = classify(t, _points(t, curled) + np.array([0.0, 0.0, 2.0]), 2.0, H, CRITERIA)
+    assert motion["final_heights_mm"] == pytest.approx([6.0], abs=1e-12)
+
+
+def test_a_run_cut_short_says_so():
+    t = np.linspace(0.0, 0.05, 51)
+    motion = classify(t, _points(t, 100.0 * t), 0.0, H, CRITERIA)
+    assert motion["classification"] == "unresolved"
+    assert "too short" in motion["reason"]
+    assert motion["final_speed_mm_s"] == pytest.approx(100.0, rel=1e-9)
+    assert motion["forward_tip_speed_mm_s"] is None  # the curl-up is not a forward motion of rocking
+    assert motion["curl_up_speed_mm_s"] == pytest.approx(100.0, rel=1e-9)
+    # Rising, but not yet by a swing: still unresolved, not "never lifted".
+    assert classify(t, _points(t, 4.0 * t), 0.0, H, CRITERIA)["classification"] == "unresolved"
+
+
+def test_criteria_are_checked():
+    with pytest.raises(SceneError, match="motion.rest_window"):
+        MotionCriteria(swing=1.0, flat=1.0, rest_window=0.0)
+    with pytest.raises(SceneError, match="motion.swing"):
+        MotionCriteria(swing=-1.0, flat=1.0)
+    assert MotionCriteria.for_film(900.0, 0.02).swing == pytest.approx(0.6)
