@@ -268,7 +268,7 @@ class FilmProblem:
         if not programme.is_field:
             return programme.at(time)
         if programme.kind == "hot-plate":  # from the current state's contact set (no ramp: dynamics only)
-            return programme.hot_plate(self._contact_distances(programme.contact_gap))
+            return programme.hot_plate(self._contact_distances(programme.contact_gap), time, self.ramp_origin)
         if programme.kind == "heat-exchange":  # the cells' own state, advanced by the time stepper
             return self.heat.values.copy()
         values = programme.field(self.midpoints, time)

@@ -32,7 +32,9 @@ class Temperature:
       (a point within ``gap`` mm of it) it has the ``plate`` temperature; elsewhere T falls linearly with
       the in-plane reference distance from the nearest touching point, reaching ``far`` at ``distance`` mm
       (and held beyond). Re-evaluated at the start of every time step from the converged state; a film
-      touching nowhere is at ``far`` throughout. Its start and end are ``plate`` and ``far``.
+      touching nowhere is at ``far`` throughout. Its start and end are ``plate`` and ``far``. With
+      ``rise_time`` (s) the rule is switched on linearly over that time from the material's reference
+      temperature (a plate heating up, rather than a film put down on a hot plate at once).
 
     - ``heat-exchange`` (with [contact] and [dynamics]): each cell's temperature follows its own heat balance
       with the plate and the air (``heat_exchange.py``), from ``initial``; SI inputs ``specific_heat``
@@ -55,6 +57,7 @@ class Temperature:
     far: float | None = None
     distance: float | None = None
     gap: float | None = None
+    rise_time: float | None = None
     air: float | None = None
     initial: float | None = None
     specific_heat: float = 1500.0
@@ -98,6 +101,8 @@ class Temperature:
             positive(self.distance, "temperature.distance")
             if self.gap is not None:
                 positive(self.gap, "temperature.gap")
+            if self.rise_time is not None:
+                positive(self.rise_time, "temperature.rise_time")
             object.__setattr__(self, "start", float(self.plate))
             object.__setattr__(self, "end", float(self.far))
         elif self.kind == "heat-exchange":
@@ -109,12 +114,12 @@ class Temperature:
             finite(self.air_film_coefficient, "temperature.air_film_coefficient")
             require(self.air_film_coefficient >= 0.0, "temperature.air_film_coefficient",
                     f"expected >= 0, got {self.air_film_coefficient!r}")
-            for name in ("far", "distance", "gap"):
+            for name in ("far", "distance", "gap", "rise_time"):
                 require(getattr(self, name) is None, f"temperature.{name}", "only kind = 'hot-plate' takes it")
             object.__setattr__(self, "start", float(self.initial))
             object.__setattr__(self, "end", float(self.plate))
         if self.kind not in ("hot-plate", "heat-exchange"):
-            for name in ("plate", "far", "distance", "gap", "air", "initial"):
+            for name in ("plate", "far", "distance", "gap", "rise_time", "air", "initial"):
                 require(getattr(self, name) is None, f"temperature.{name}",
                         "only kind = 'hot-plate' or 'heat-exchange' takes it")
         finite(self.start, "temperature.start")
@@ -129,11 +134,14 @@ class Temperature:
         """hot-plate: the distance (mm) from the plate within which a point touches it."""
         return DEFAULT_CONTACT_GAP if self.gap is None else float(self.gap)
 
-    def hot_plate(self, distances) -> np.ndarray:
+    def hot_plate(self, distances, time: float = np.inf, origin: float = 0.0) -> np.ndarray:
         """The hot-plate rule at in-plane reference distances (mm) from the contact region (inf where the
-        film touches nowhere: ``far``)."""
+        film touches nowhere: ``far``); with ``rise_time``, switched on linearly over it from ``origin``."""
         share = np.clip(np.asarray(distances, dtype=float) / self.distance, 0.0, 1.0)
-        return self.plate + share * (self.far - self.plate)
+        rule = self.plate + share * (self.far - self.plate)
+        if self.rise_time is None or time >= self.rise_time:
+            return rule
+        return origin + (time / self.rise_time) * (rule - origin)
 
     @property
     def span(self) -> tuple[float, float]:
@@ -167,7 +175,7 @@ class Temperature:
 
 def temperature_from_dict(data: dict) -> Temperature:
     p = "temperature"
-    numbers = ("start", "end", "plate", "far", "distance", "gap", "air", "initial", "specific_heat",
+    numbers = ("start", "end", "plate", "far", "distance", "gap", "rise_time", "air", "initial", "specific_heat",
                "air_conductivity", "air_film_coefficient", "air_gap")
     check_keys(data, {"kind", "time", "value", "from", "to", *numbers}, p)
     kwargs = scalars(data, {"kind": str, **{name: float for name in numbers}}, p)

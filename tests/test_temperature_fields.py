@@ -117,6 +117,23 @@ def test_hot_plate_counts_a_film_within_its_gap_as_touching(height, expected):
         assert step["temperature_max"] == pytest.approx(expected, abs=1e-12)
 
 
+def test_hot_plate_switched_on_over_its_rise_time():
+    """With rise_time the rule's temperatures are reached linearly in time from the material's reference
+    temperature (20 °C): a strip lying within the gap is at 20 + (70 − 20) t / 0.3 ms, then at 70."""
+    data = tomllib.loads(HOT_PLATE.format(plane=-0.5e-3))
+    data["temperature"]["rise_time"] = 3e-4
+    data["dynamics"]["end_time"] = 6e-4
+    data["dynamics"]["max_step"] = 1e-4
+    data["dynamics"]["time_step"] = 1e-4
+    result = solve(scene_from_dict(data))
+    assert result.completed, result.message
+    for step in result.steps:
+        expected = 20.0 + 50.0 * min(step["time"] / 3e-4, 1.0)
+        assert step["temperature_min"] == pytest.approx(expected, abs=1e-9)
+        assert step["temperature_max"] == pytest.approx(expected, abs=1e-9)
+    assert result.steps[-1]["temperature_max"] == 70.0
+
+
 def test_hot_plate_falls_linearly_with_the_distance_from_the_contact_region():
     """The strip tilted rigidly (its end at x = 10 raised by 5 µm): it touches where 5e-4 x ≤ 1 µm, x ≤ 2 mm,
     and each cell is at 70 − 37 min((x − 2)/5, 1) °C, within the rule's discretisation of the contact region
@@ -140,6 +157,10 @@ def test_hot_plate_is_checked():
         Temperature(kind="hot-plate", plate=70.0, far=33.0)
     with pytest.raises(SceneError, match="temperature.gap"):
         Temperature(kind="hot-plate", plate=70.0, far=33.0, distance=5.0, gap=0.0)
+    with pytest.raises(SceneError, match="temperature.rise_time"):
+        Temperature(kind="hot-plate", plate=70.0, far=33.0, distance=5.0, rise_time=-1.0)
+    with pytest.raises(SceneError, match="temperature.rise_time: only kind = 'hot-plate'"):
+        Temperature(kind="heat-exchange", plate=70.0, air=25.0, initial=25.0, rise_time=1.0)
     with pytest.raises(SceneError, match="temperature.plate"):
         Temperature(plate=70.0)
     with pytest.raises(SceneError, match="temperature.kind: 'hot-plate' follows"):
