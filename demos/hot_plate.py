@@ -1,0 +1,163 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+# ---
+
+# # On the hot plate: the seed's triangle, a square, a rectangle and a parallelogram
+#
+# A splay film (20 µm; homeotropic ply on the plate, 45°, planar on top) lies
+# flat on a rigid plate at its flat temperature T_f = 62 °C under gravity. At
+# t = 0 the plate's heat is switched on, with one of two temperature models:
+#
+# - `hot-plate`, the seed's rule: 72 °C wherever the film touches the plate,
+#   falling linearly with the distance from the contact region to 33 °C at
+#   26 mm;
+# - `heat-exchange`: every cell's own heat balance with the plate, through
+#   the air gap under it, and with the air (which gives heating and cooling a
+#   lag).
+#
+# Two controls go with the triangle: a plate below 70 °C (65 °C) and the
+# film turned over (planar side on the plate). The seed observed the
+# triangle and the parallelogram rocking (forward tip speed 7.2 cm/s ± 17 %),
+# the square and the rectangle toppling and lying nearly flat, and the
+# controls doing nothing.
+#
+# This demo shows how to
+#
+# - derive scenes from one scene file (another shape, temperature model or
+#   stacking) with `dataclasses.replace`,
+# - read the classification of the motion from the result (`summary.json`'s
+#   `motion`: cycles, forward tip speed, final state, and why),
+# - plot the tracked tip's height against time, as the seed's Figs. 4.3 and
+#   4.5 do, and tabulate the outcomes.
+#
+# Its run length is `LCFILM_HOT_PLATE_END` seconds of film time (default
+# 0.2 s; see docs/hot_plate.md for what the runs cost and what they show).
+# `LCFILM_FAST=1` runs the triangle with the heat exchange alone, for 3 ms
+# (the test suite does).
+
+# +
+import os
+from dataclasses import replace
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from mpi4py import MPI  # noqa: E402
+
+import lcfilm  # noqa: E402
+from lcfilm.scene import Temperature  # noqa: E402
+
+FAST = os.environ.get("LCFILM_FAST", "") not in ("", "0")
+END = 3e-3 if FAST else float(os.environ.get("LCFILM_HOT_PLATE_END", "0.2"))
+HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path("demos").resolve()
+output = Path("output")
+rank0 = MPI.COMM_WORLD.rank == 0
+lcfilm.configure_logging(quiet=True)
+# -
+
+# ## The scenes
+#
+# `demos/hot_plate/triangle.toml` holds the film, its material (flat at
+# 62 °C, glass transition near 80 °C, 1200 kg/m³; the tables in
+# `demos/hot_plate/` are representative, not measured) and the plate. The
+# other shapes replace its geometry and markers (their corners).
+
+# +
+triangle = lcfilm.Scene.from_toml(HERE / "hot_plate" / "triangle.toml")
+SHAPES = {
+    "triangle": triangle.geometry.vertices,
+    "square": ((0.0, -15.0), (30.0, -15.0), (30.0, 15.0), (0.0, 15.0)),
+    "rectangle": ((0.0, -7.5), (30.0, -7.5), (30.0, 7.5), (0.0, 7.5)),
+    "parallelogram": ((0.0, -7.5), (30.0, -7.5), (38.660254, 7.5), (8.660254, 7.5)),
+}
+HEAT_EXCHANGE = Temperature(kind="heat-exchange", plate=72.0, air=25.0, initial=62.0)
+
+
+def scene_for(shape: str, model: str = "hot-plate", control: str = "") -> lcfilm.Scene:
+    vertices = SHAPES[shape]
+    scene = replace(triangle, name=f"{shape}, {model}{', ' + control if control else ''}",
+                    geometry=replace(triangle.geometry, vertices=vertices),
+                    output=replace(triangle.output, markers=vertices, vtk=False),
+                    dynamics=replace(triangle.dynamics, end_time=END))
+    if model == "heat-exchange":
+        scene = replace(scene, temperature=HEAT_EXCHANGE)
+    if control == "plate at 65 °C":
+        scene = replace(scene, temperature=replace(scene.temperature, plate=65.0))
+    if control == "planar side down":
+        scene = replace(scene, layers=tuple(replace(ply, tilt=90.0 - ply.tilt) for ply in scene.layers))
+    return scene
+
+
+CASES = [("triangle", "heat-exchange", "")] if FAST else (
+    [(shape, model, "") for shape in SHAPES for model in ("hot-plate", "heat-exchange")]
+    + [("triangle", "hot-plate", "plate at 65 °C"), ("triangle", "hot-plate", "planar side down")])
+# -
+
+# ## Run every case
+#
+# Each result carries `motion` (lcfilm/motion.py): the tracked point (the
+# marker whose height varies most), its turning points, the rocking cycles
+# (a fall then a rise of at least a *swing*), the forward speed of the
+# rises, and the final state. A run that ends while the film still moves
+# with no cycle to show is `unresolved`, with the reason.
+
+results = {}
+for case in CASES:
+    scene = scene_for(*case)
+    label = "_".join(("hot_plate",) + tuple(w for w in case if w)).replace(" ", "-").replace("°", "")
+    results[case] = lcfilm.solve(scene, out=output / label)
+    if rank0:
+        r = results[case]
+        print(f"{scene.name}: {r.status}, {len(r.steps) - 1} steps to t = {r.final['time']:.4g} s in "
+              f"{r.wall_time_s:.0f} s; {r.motion['classification']}: {r.motion['reason']}")
+
+# ## The outcomes
+
+if rank0:
+    print("| shape | temperature | control | motion | cycles | forward tip speed mm/s | lift mm | film time s | "
+          "wall s |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for (shape, model, control), r in results.items():
+        m = r.motion
+        speed = m["forward_tip_speed_mm_s"]
+        print(f"| {shape} | {model} | {control or '—'} | {m['classification']} | {m['cycles']} | "
+              f"{'—' if speed is None else f'{speed:.1f}'} | {m['lift_max_mm']:.3f} | {m['duration_s']:.4g} | "
+              f"{r.wall_time_s:.0f} |")
+
+# ## Tip heights against time
+#
+# The tracked tip's mid-surface height above the plate, for every case (the
+# seed's Figs. 4.3 and 4.5 plot the same for the triangle).
+
+if rank0:
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for r in results.values():
+        m = r.motion
+        t = [s["time"] * 1e3 for s in r.steps]
+        z = [s["markers"][m["tracked_point"]][2] - 0.01 for s in r.steps]
+        ax.plot(t, z, label=r.scene.name)
+    ax.set_xlabel("time (ms)")
+    ax.set_ylabel("tracked tip height above the plate (mm)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(output / "hot_plate_tip_heights.png", dpi=120)
+    print(f"wrote {output / 'hot_plate_tip_heights.png'}")
+
+# ## What the fast run must show
+#
+# Within 3 ms of switching the plate on, the triangle's tips lift by more than
+# ten thicknesses while a contact region, less than half of the film, still
+# touches the plate.
+
+if FAST and rank0:
+    r = results[("triangle", "heat-exchange", "")]
+    assert r.completed, r.message
+    assert r.motion["lift_max_mm"] > 10 * 0.02, r.motion
+    assert any(0.0 < s["contact_area"] < 0.5 * triangle.geometry.area() for s in r.steps[1:]), \
+        "the contact region should shrink below half the film"
