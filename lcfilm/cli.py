@@ -250,6 +250,12 @@ def main(argv: list[str] | None = None) -> int:
         if args.debug:
             traceback.print_exc()
         return 2
+    except KeyboardInterrupt:
+        say("lcfilm: interrupted: the results directory keeps every converged step (a dynamic run continues "
+            "with `lcfilm run --resume DIR`)", sys.stderr)
+        if args.debug:
+            traceback.print_exc()
+        return 130
     except Exception as error:  # a clear one-line reason; the traceback on request
         say(f"lcfilm: error: {type(error).__name__}: {error}", sys.stderr)
         if args.debug:

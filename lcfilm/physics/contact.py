@@ -23,10 +23,11 @@ with k alone a film at rest sinks only 2√(ε ρ g h / k) ≈ 0.03 ε, deep in 
 where its slope vanishes. Each Newton step first threw the touching points to p ≈ ε, and Newton on
 p²/(4ε) only halves p per iteration: the residual fell by ¼ per iteration whatever ε or ρ∞, 10.75
 iterations a step, steps of 50 µs. With the soft slope a film at rest sits at p ≈ 0.7ε, where the slope
-is a third of k_s, and Newton converges quadratically again (3 ms of the triangle: 7 steps instead of
-57). A contact line carrying up to 70 times the film's weight per area stays on the soft slope, within
-the 1 % bound (10ε); beyond it the full penalty takes impacts. (With the full penalty from 4ε instead,
-contact lines sat at the second ramp's start, whose slope is again nearly zero next to k: 35 steps.)
+is a third of k_s, and Newton converges quadratically again. The full penalty from 10ε on holds the
+at-rest bound (1 % of the thickness) under any load. Triangle, 3 ms: 20 steps and 99 s instead of 57
+and 263 s. Variants measured and not taken: the soft slope alone, 7 steps, but a film standing on a
+small patch sank to 5–40 % of its thickness; the full penalty from 30ε, 12 steps, patches at 3–9 %;
+from 4ε, 35 steps (contact lines sat on the second ramp's start, nearly flat next to k).
 The law stays convex, so the argument below (an impact only loses energy) holds.
 
 Friction (``friction`` μ > 0, dynamics only) is Coulomb's, regularised by the slip rate: the traction
@@ -50,7 +51,7 @@ from . import Context
 AUTO_PENALTY = 1e-3
 SMOOTHING = 1e-3  # ε of the ramp, per thinnest thickness
 REST_RAMP = 8.0  # dynamics under gravity: the first slope k_s, with k_s ε = REST_RAMP ρ g h …
-STIFF_ONSET = 30.0  # … up to this many ε (3 % of the thickness), then the full penalty
+STIFF_ONSET = 10.0  # … up to this many ε (1 % of the thickness: the at-rest bound), then the full penalty
 
 
 class PlateContact:
