@@ -35,7 +35,9 @@
 #   4.5 do, and tabulate the outcomes.
 #
 # Its run length is `LCFILM_HOT_PLATE_END` seconds of film time (default
-# 0.2 s; see docs/hot_plate.md for what the runs cost and what they show).
+# 0.03 s, the curl-up only: about 30 min per case on one core at fast, the
+# parallelogram, not mirror-symmetric, twice that; rocking needs about 1 s,
+# see docs/hot_plate.md for what the runs cost and what they show).
 # `LCFILM_FAST=1` runs the triangle with the heat exchange alone, for 3 ms
 # (the test suite does).
 
@@ -54,7 +56,7 @@ import lcfilm  # noqa: E402
 from lcfilm.scene import Temperature  # noqa: E402
 
 FAST = os.environ.get("LCFILM_FAST", "") not in ("", "0")
-END = 3e-3 if FAST else float(os.environ.get("LCFILM_HOT_PLATE_END", "0.2"))
+END = 3e-3 if FAST else float(os.environ.get("LCFILM_HOT_PLATE_END", "0.03"))
 HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path("demos").resolve()
 output = Path("output")
 rank0 = MPI.COMM_WORLD.rank == 0
@@ -89,8 +91,9 @@ def scene_for(shape: str, model: str = "hot-plate", control: str = "") -> lcfilm
         scene = replace(scene, temperature=HEAT_EXCHANGE)
     if control == "plate at 65 °C":
         scene = replace(scene, temperature=replace(scene.temperature, plate=65.0))
-    if control == "planar side down":
-        scene = replace(scene, layers=tuple(replace(ply, tilt=90.0 - ply.tilt) for ply in scene.layers))
+    if control == "planar side down":  # turned over about x: the stack reversed, y → −y and z → −z
+        scene = replace(scene, layers=tuple(replace(ply, tilt=-ply.tilt, angle=-ply.angle, index=i)
+                                            for i, ply in enumerate(reversed(scene.layers))))
     return scene
 
 
@@ -111,9 +114,11 @@ results = {}
 for case in CASES:
     scene = scene_for(*case)
     label = "_".join(("hot_plate",) + tuple(w for w in case if w)).replace(" ", "-").replace("°", "")
-    results[case] = lcfilm.solve(scene, out=output / label)
+    results[case] = r = lcfilm.solve(scene, out=output / label)
+    if r.motion is None:  # fewer than two states: nothing to classify
+        r.motion = {"classification": f"none ({r.status}: {r.message})", "reason": r.message, "cycles": 0,
+                    "forward_tip_speed_mm_s": None, "lift_max_mm": 0.0, "duration_s": 0.0, "tracked_point": 0}
     if rank0:
-        r = results[case]
         print(f"{scene.name}: {r.status}, {len(r.steps) - 1} steps to t = {r.final['time']:.4g} s in "
               f"{r.wall_time_s:.0f} s; {r.motion['classification']}: {r.motion['reason']}")
 

@@ -225,7 +225,10 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
         _penetration_warning(result)
         if problem.inertia is not None and len(result.steps) > 1:
             _energy_warning(result)
-        result.motion = describe_motion(scene, result.steps)
+        try:  # never in the way of the run's own outcome (or of Ctrl-C)
+            result.motion = describe_motion(scene, result.steps, finished=result.status == "completed")
+        except Exception as error:  # noqa: BLE001
+            logger.warning("could not classify the motion: %s", error)
         if surface is not None and len(result.steps) > 1:
             result.steps[-1]["shape_fit"] = _shape_fit(surface, problem)
         if monitor is not None:

@@ -251,8 +251,8 @@ def main(argv: list[str] | None = None) -> int:
             traceback.print_exc()
         return 2
     except KeyboardInterrupt:
-        say("lcfilm: interrupted: the results directory keeps every converged step (a dynamic run continues "
-            "with `lcfilm run --resume DIR`)", sys.stderr)
+        say("lcfilm: interrupted (a run's results directory keeps its converged steps; a dynamic run continues "
+            "from its last checkpoint with `lcfilm run --resume DIR`)", sys.stderr)
         if args.debug:
             traceback.print_exc()
         return 130

@@ -10,9 +10,11 @@ else the centerline's tip), with thresholds that are stated in the result:
   varies most;
 - a *rocking cycle* is a fall followed by a rise; the rise that first lifts the point off a flat start
   is the curl-up, not a cycle;
-- the *forward speed* of a rise is the length of the point's 3D path over it divided by its duration;
-- at the end the film is *at rest* when every tracked point moves slower than ``rest_speed`` over the
-  last ``rest_window`` of the run, and *flat* when every one is within ``flat`` of the plate.
+- the *forward speed* of a rise is the length of the point's 3D path from 10 % to 90 % of its height
+  change divided by the time it took (a rise time: lying still at either end is not motion);
+- at the end the film is *at rest* when no tracked point moved faster than ``rest_speed`` between
+  records, nor turned, over the last ``rest_window`` of the run, and *flat* when every one is within
+  ``flat`` of the plate; *toppled flat* also needs the last move to have been a fall.
 
 Classification: a film still moving at the end is ``rocking`` (at least one cycle) or ``unresolved``
 (no cycle to show: the run was too short to tell, and the result says so instead of guessing); a film at
@@ -84,11 +86,18 @@ def _path_length(positions: np.ndarray) -> float:
     return float(np.sum(np.linalg.norm(np.diff(positions, axis=0), axis=1)))
 
 
-def classify(times, points, plane: float, thickness: float, criteria: MotionCriteria) -> dict:
-    """``times`` (n,) s and ``points`` (n, m, 3) mm: the tracked points' mid-thickness positions."""
+def classify(times, points, plane: float, thickness: float, criteria: MotionCriteria,
+             finished: bool = True) -> dict:
+    """``times`` (n,) s and ``points`` (n, m, 3) mm: the tracked points' mid-thickness positions.
+    ``finished``: the run reached its end time (one that failed or was interrupted is ``rocking`` or
+    ``unresolved``: it has no final state)."""
     t = np.asarray(times, dtype=float)
-    x = np.asarray(points, dtype=float).reshape(len(t), -1, 3)
-    require(len(t) >= 2, "motion.history", f"expected at least two recorded states, got {len(t)}")
+    require(t.ndim == 1 and len(t) >= 2, "motion.times", f"expected at least two recorded times, got {t.shape}")
+    require(bool(np.all(np.diff(t) > 0.0)), "motion.times", "expected strictly increasing times")
+    x = np.asarray(points, dtype=float)
+    x = x[:, None, :] if x.ndim == 2 else x  # one point
+    require(x.ndim == 3 and x.shape[0] == len(t) and x.shape[2] == 3, "motion.points",
+            f"expected (times, points, 3) positions for {len(t)} times, got {x.shape}")
     heights = x[:, :, 2] - plane - 0.5 * thickness  # of the mid-surface above a film lying on the plate
     tracked = int(np.argmax(np.ptp(heights, axis=0)))
     h = heights[:, tracked]
@@ -102,26 +111,38 @@ def classify(times, points, plane: float, thickness: float, criteria: MotionCrit
     rocking_rises = rises[1:] if curl is not None else rises
 
     def speed(move) -> float:
+        """Path length over duration between 10 % and 90 % of the move's height change (a rise time: the
+        time spent lying at either end, a plateau, is not motion)."""
         a, b = move
-        return _path_length(x[a:b + 1, tracked]) / (t[b] - t[a])
+        span = h[a:b + 1]
+        change = h[b] - h[a]
+        left = a + int(np.nonzero((span - h[a]) / change <= 0.1)[0].max())
+        right = a + int(np.nonzero((span - h[a]) / change >= 0.9)[0].min())
+        right = max(right, left + 1)
+        return _path_length(x[left:right + 1, tracked]) / (t[right] - t[left])
 
     window_start = t[-1] - criteria.rest_window * (t[-1] - t[0])
     last = max(int(np.searchsorted(t, window_start, side="right")) - 1, 0)
     last = min(last, len(t) - 2)
-    final_speed = float(np.max(np.linalg.norm(x[-1] - x[last], axis=1)) / (t[-1] - t[last]))
-    at_rest = final_speed < criteria.rest_speed
+    # The fastest any tracked point moved between records in the last window, and no turn in it.
+    final_speed = float(np.max(np.linalg.norm(np.diff(x[last:], axis=0), axis=2) / np.diff(t[last:])[:, None]))
+    at_rest = final_speed < criteria.rest_speed and not any(t[i] > t[last] for i in turns[1:-1])
     flat = bool(np.all(np.abs(heights[-1]) < criteria.flat))
+    fell_last = len(turns) >= 2 and h[turns[-1]] < h[turns[-2]]
+    if not finished:
+        at_rest = False  # a run that did not finish has no final state to report
     if not at_rest:
         if cycles >= 1:
             kind, why = "rocking", f"{cycles} fall-and-rise cycle(s), still moving at the end"
         else:
             kind = "unresolved"
             why = (f"the run ended at t = {t[-1]:.4g} s with the film still moving ({final_speed:.3g} mm/s over the "
-                   "last window) and no rocking cycle yet: too short to classify")
+                   "last window) and no rocking cycle yet: too short to classify" if finished else
+                   f"the run did not complete (it stopped at t = {t[-1]:.4g} s): no final state")
     elif not lifted:
         kind, why = "never lifted", f"at rest, and no tracked point rose by {criteria.swing:.3g} mm"
-    elif flat:
-        kind, why = "toppled flat", "it lifted, then came to rest with every tracked point near the plate"
+    elif flat and fell_last:
+        kind, why = "toppled flat", "it lifted, fell back and came to rest with every tracked point near the plate"
     else:
         kind, why = "at rest curled", "it lifted and came to rest with tracked points off the plate"
     speeds = [speed(r) for r in rocking_rises]
@@ -143,7 +164,7 @@ def classify(times, points, plane: float, thickness: float, criteria: MotionCrit
     }
 
 
-def describe_motion(scene, steps: list[dict]) -> dict | None:
+def describe_motion(scene, steps: list[dict], finished: bool = True) -> dict | None:
     """The classification of a dynamic run on a plate (``None`` for any other run or fewer than two states)."""
     if scene.dynamics is None or scene.contact is None or len(steps) < 2:
         return None
@@ -151,6 +172,6 @@ def describe_motion(scene, steps: list[dict]) -> dict | None:
     points = [s[key] for s in steps]
     criteria = MotionCriteria.for_film(scene.geometry.area(), scene.geometry.thickness.minimum())
     motion = classify([s["time"] for s in steps], points, scene.contact.plane, scene.geometry.thickness.minimum(),
-                      criteria)
+                      criteria, finished)
     motion["points"] = key
     return motion

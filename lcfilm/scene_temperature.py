@@ -103,6 +103,8 @@ class Temperature:
                 positive(self.gap, "temperature.gap")
             if self.rise_time is not None:
                 positive(self.rise_time, "temperature.rise_time")
+            for name in ("air", "initial"):
+                require(getattr(self, name) is None, f"temperature.{name}", "only kind = 'heat-exchange' takes it")
             object.__setattr__(self, "start", float(self.plate))
             object.__setattr__(self, "end", float(self.far))
         elif self.kind == "heat-exchange":
@@ -134,7 +136,7 @@ class Temperature:
         """hot-plate: the distance (mm) from the plate within which a point touches it."""
         return DEFAULT_CONTACT_GAP if self.gap is None else float(self.gap)
 
-    def hot_plate(self, distances, time: float = np.inf, origin: float = 0.0) -> np.ndarray:
+    def hot_plate(self, distances, time: float, origin: float) -> np.ndarray:
         """The hot-plate rule at in-plane reference distances (mm) from the contact region (inf where the
         film touches nowhere: ``far``); with ``rise_time``, switched on linearly over it from ``origin``."""
         share = np.clip(np.asarray(distances, dtype=float) / self.distance, 0.0, 1.0)

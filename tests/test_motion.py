@@ -38,9 +38,12 @@ def test_rocking_counts_cycles_and_the_forward_speed():
     assert motion["classification"] == "rocking"
     assert motion["cycles"] == 3
     assert motion["tracked_point"] == 0
-    # Every rise after the curl-up climbs 8 mm in half a period (the last one 4 mm in a quarter).
-    assert motion["forward_tip_speed_mm_s"] == pytest.approx(16.0 / period, rel=1e-6)
-    assert motion["curl_up_speed_mm_s"] == pytest.approx(16.0 / period, rel=1e-6)
+    # A full rise climbs 8 mm; from 10 % to 90 % of it, 6.4 mm while cos(2πt/P) goes from 0.8 to −0.8.
+    full = 6.4 / ((np.arccos(-0.8) - np.arccos(0.8)) / (2.0 * np.pi) * period)
+    assert motion["curl_up_speed_mm_s"] == pytest.approx(full, rel=2e-3)
+    # The last rise is cut at 4 mm (a quarter period): from 0.4 to 3.6 mm.
+    last = 3.2 / ((np.arccos(1.0 - 3.6 / 4.0) - np.arccos(1.0 - 0.4 / 4.0)) / (2.0 * np.pi) * period)
+    assert motion["forward_tip_speed_mm_s"] == pytest.approx((2 * full + last) / 3, rel=2e-3)
     assert motion["lift_max_mm"] == pytest.approx(8.0, rel=1e-6)
 
 
@@ -51,10 +54,10 @@ def test_a_curved_path_counts_its_length():
     # It curls up (t ≤ 0.5) along a curved path and falls back, still moving at the end: no cycle yet.
     assert motion["cycles"] == 0
     assert motion["classification"] == "unresolved"
-    fine = np.linspace(0.0, 0.5, 100001)
+    fine = np.linspace(np.arccos(0.8) / (2.0 * np.pi), np.arccos(-0.8) / (2.0 * np.pi), 100001)  # 10 → 90 %
     x, z = 8.0 * np.sin(2.0 * np.pi * fine), 3.0 * (1.0 - np.cos(2.0 * np.pi * fine))
     length = np.sum(np.hypot(np.diff(x), np.diff(z)))
-    assert motion["curl_up_speed_mm_s"] == pytest.approx(length / 0.5, rel=1e-4)
+    assert motion["curl_up_speed_mm_s"] == pytest.approx(length / (fine[-1] - fine[0]), rel=3e-3)
 
 
 def test_toppled_flat_at_rest_curled_and_never_lifted():
@@ -64,7 +67,13 @@ def test_toppled_flat_at_rest_curled_and_never_lifted():
     motion = classify(t, _points(t, toppled), 0.0, H, CRITERIA)
     assert motion["classification"] == "toppled flat" and motion["cycles"] == 0
     curled = 6.0 * rise
-    assert classify(t, _points(t, curled), 0.0, H, CRITERIA)["classification"] == "at rest curled"
+    motion = classify(t, _points(t, curled), 0.0, H, CRITERIA)
+    assert motion["classification"] == "at rest curled"
+    assert motion["curl_up_speed_mm_s"] == pytest.approx(60.0, rel=1e-9)  # not diluted by the plateau
+    # Lifted by less than 'flat' and staying there has not toppled: it never came back down.
+    assert classify(t, _points(t, 0.6 * rise), 0.0, H, CRITERIA)["classification"] == "at rest curled"
+    # A run that did not complete has no final state.
+    assert classify(t, _points(t, curled), 0.0, H, CRITERIA, finished=False)["classification"] == "unresolved"
     lying = 1e-3 * np.sin(50.0 * t)
     assert classify(t, _points(t, lying), 0.0, H, CRITERIA)["classification"] == "never lifted"
     # The plate's height and the film's half thickness are taken off: a film lying on a plate at z = 2.
@@ -84,9 +93,20 @@ def test_a_run_cut_short_says_so():
     assert classify(t, _points(t, 4.0 * t), 0.0, H, CRITERIA)["classification"] == "unresolved"
 
 
+def test_a_film_back_where_it_was_is_not_at_rest():
+    t = np.linspace(0.0, 1.0, 1001)
+    h = 6.0 * np.minimum(t / 0.1, 1.0) + 2.0 * np.sin(2.0 * np.pi * t / 0.1) * (t > 0.2)  # ten wiggles a window
+    assert classify(t, _points(t, h), 0.0, H, CRITERIA)["classification"] == "rocking"
+
+
 def test_criteria_are_checked():
     with pytest.raises(SceneError, match="motion.rest_window"):
         MotionCriteria(swing=1.0, flat=1.0, rest_window=0.0)
     with pytest.raises(SceneError, match="motion.swing"):
         MotionCriteria(swing=-1.0, flat=1.0)
     assert MotionCriteria.for_film(900.0, 0.02).swing == pytest.approx(0.6)
+    t = np.linspace(0.0, 1.0, 5)
+    with pytest.raises(SceneError, match="motion.times"):
+        classify(t[::-1], _points(t, t), 0.0, H, CRITERIA)
+    with pytest.raises(SceneError, match="motion.points"):
+        classify(t, np.zeros((5, 2)), 0.0, H, CRITERIA)

@@ -7,7 +7,8 @@ heavy elastica in a few. A dynamic step takes a C¹ ramp: 0 for p ≤ 0, p²/(4�
 beyond. Measured on a 30 mm triangle lying on the plate and heated: with the plain ramp Newton
 flipped points in and out of contact and did not converge in 30 iterations at any step down to
 25 µs; with ε = 10⁻³ of the thinnest thickness it converges (6–15 iterations). ε keeps the
-penetration within its 1 % bound (a film at rest sinks by 2√(ε ρ g h / k), 10⁻⁵ of its thickness);
+penetration within its 1 % bound (with the soft first slope below, a film at rest sinks by about
+0.7ε, 7 × 10⁻⁴ of its thickness);
 a ramp centred on p = 0 instead pushed a film lying on the plate up with a thousand times its
 weight. The smooth ramp's zero slope at p = 0 would leave a static free film's tangent singular,
 hence the plain one there.
@@ -23,16 +24,18 @@ with k alone a film at rest sinks only 2√(ε ρ g h / k) ≈ 0.03 ε, deep in 
 where its slope vanishes. Each Newton step first threw the touching points to p ≈ ε, and Newton on
 p²/(4ε) only halves p per iteration: the residual fell by ¼ per iteration whatever ε or ρ∞, 10.75
 iterations a step, steps of 50 µs. With the soft slope a film at rest sits at p ≈ 0.7ε, where the slope
-is a third of k_s, and Newton converges quadratically again. The full penalty from 10ε on holds the
-at-rest bound (1 % of the thickness) under any load. Triangle, 3 ms: 20 steps and 99 s instead of 57
+is a third of k_s, and Newton converges quadratically again. The soft slope carries up to 72 ρ g h
+within 10ε (the at-rest bound, 1 % of the thickness): a film lying on the plate, or a contact line
+carrying its lifted parts. Beyond 10ε the full penalty k takes heavier patches and impacts, which may
+still exceed the bound (the run warns). Triangle, 3 ms: 20 steps and 99 s instead of 57
 and 263 s. Variants measured and not taken: the soft slope alone, 7 steps, but a film standing on a
 small patch sank to 5–40 % of its thickness; the full penalty from 30ε, 12 steps, patches at 3–9 %;
 from 4ε, 35 steps (contact lines sat on the second ramp's start, nearly flat next to k).
 The law stays convex, so the argument below (an impact only loses energy) holds.
 
 Friction (``friction`` μ > 0, dynamics only) is Coulomb's, regularised by the slip rate: the traction
-−μ k f(p) ṡ/√(|ṡ|² + v_ε²), ṡ = (u_{n+1} − u_n)_t / Δt the in-plane slip rate and v_ε = ``slip_speed``;
-the full μ p opposes slip faster than v_ε, so a film that should stick creeps at about v_ε.
+−μ P(p) ṡ/√(|ṡ|² + v_ε²), P the contact pressure, ṡ = (u_{n+1} − u_n)_t / Δt the in-plane slip rate
+and v_ε = ``slip_speed``; the full μ P opposes slip faster than v_ε, so a film that should stick creeps at about v_ε.
 
 In a dynamic step the plate acts on the step's end point u_{n+1}, not on the generalized mid-point:
 for a convex contact energy Φ that work, ∇Φ(u_{n+1})·Δu, is at least Φ(u_{n+1}) − Φ(u_n), so an impact
