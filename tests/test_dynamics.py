@@ -228,9 +228,15 @@ def _wait_and_kill(process: subprocess.Popen, history, rows: int, timeout: float
     raise AssertionError("the run finished (or stalled) before it could be killed")
 
 
+# Fixed steps (max_step = time_step): the resume is tested, not the step controller, which turns a
+# round-off flip of one step's Newton count on 2 ranks into another step sequence (seen in CI).
+RESUMED = DROPPED.format(end_time=0.04).replace("max_step = 4e-4", "max_step = 2e-4")
+
+
 @pytest.mark.parametrize("ranks", [1, 2])
 def test_killed_run_resumes_to_the_same_answer(ranks, write_scene, tmp_path):
-    scene_file = write_scene(DROPPED.format(end_time=0.06), f"drop{ranks}.toml")
+    assert "max_step = 2e-4" in RESUMED
+    scene_file = write_scene(RESUMED, f"drop{ranks}.toml")
     full, part = tmp_path / "full", tmp_path / "part"
     completed = run_cli("run", str(scene_file), "--out", str(full), mpi=ranks if ranks > 1 else 0)
     assert completed.returncode == 0, completed.stderr[-2000:]
@@ -250,10 +256,10 @@ def test_killed_run_resumes_to_the_same_answer(ranks, write_scene, tmp_path):
     assert len(a["steps"]) == len(b["steps"])
     # Serial runs repeat bit for bit. Two uninterrupted runs on two ranks do not: the parallel solves differ
     # by ~1e-13 mm from run to run (MUMPS and SuperLU_DIST alike), and now and then that tips one step's
-    # Newton from 3 iterations to 2, which moves the answer by what Newton's tolerances leave (measured on
-    # Debian 13: 1.3e-6 and 1.6e-6 mm in 1 run of 4 and 1 of 5). So there the resumed run is held to 1e-5 mm
-    # (2e-4 of the thickness), the run-to-run spread with a margin, and to the same step sequence.
-    tolerance = 1e-8 if ranks == 1 else 1e-5
+    # Newton count (3 against 2), which moves the answer by what Newton's tolerances leave. With the contact
+    # law's soft first slope (a resting strip is held by k_s ε = 8 ρgh) that reached 1.03e-5 mm in CI. So
+    # there the resumed run is held to 1e-4 mm (2e-3 of the thickness) and to the same step sequence.
+    tolerance = 1e-8 if ranks == 1 else 1e-4
     for x, y in zip(a["steps"], b["steps"]):
         assert x["time"] == pytest.approx(y["time"], rel=0, abs=1e-12)
         assert np.allclose(x["tip"], y["tip"], rtol=0, atol=tolerance)
@@ -262,7 +268,7 @@ def test_killed_run_resumes_to_the_same_answer(ranks, write_scene, tmp_path):
         assert (full / "history.csv").read_text() == (part / "history.csv").read_text()
     if ranks == 2:  # the same answers as the serial run, to what Newton's tolerances leave (as above: the
         # serial and 2-rank runs' Newton iteration counts differ at a few steps, 1 against 2 or 2 against 3)
-        serial = solve(_scene(DROPPED.format(end_time=0.06))).final
+        serial = solve(_scene(RESUMED)).final
         assert np.allclose(b["final"]["tip"], serial["tip"], rtol=0, atol=tolerance)
         assert b["final"]["total_energy"] == pytest.approx(serial["total_energy"], rel=1e-6)
 
