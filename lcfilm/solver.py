@@ -64,6 +64,11 @@ class NewtonSolver:
         self.A = dolfinx.fem.petsc.create_matrix(self.jacobian)
         self.x = dolfinx.fem.petsc.create_vector(self.residual)
         self.x_last = dolfinx.fem.petsc.create_vector(self.residual)
+        # Every support holds a zero displacement: the lifting A_{:,bc} (g − x_bc) then vanishes once the iterate
+        # satisfies them, and skipping it saves most of a residual's cost (its element matrices next to the
+        # supports: measured 0.046 of 0.057 s on the triangle's half model).
+        self._bc_work = dolfinx.fem.petsc.create_vector(self.residual)
+        self._homogeneous = self._bc_norm(None, 1.0) == 0.0
         self._first_jacobian = True
         # Where the time goes (s, this rank): residual and Jacobian assembly, and all Newton work
         # (the rest of which is the linear solves: MUMPS factorisation and triangular solves).
@@ -116,10 +121,19 @@ class NewtonSolver:
         with b.localForm() as b_local:
             b_local.set(0.0)
         dolfinx.fem.petsc.assemble_vector(b, self.residual)
-        _compat.apply_lifting(b, self.jacobian, self.problem.bcs, x, -1.0)
+        if not (self._homogeneous and self._bc_norm(x, -1.0) == 0.0):
+            _compat.apply_lifting(b, self.jacobian, self.problem.bcs, x, -1.0)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         _compat.set_bc(b, self.problem.bcs, x, -1.0)
         self.timings["residual"] += time.perf_counter() - tick
+
+    def _bc_norm(self, x: PETSc.Vec | None, scale: float) -> float:
+        """max |scale (g − x)| over the supports' DOFs, all ranks (g alone without ``x``)."""
+        work = self._bc_work
+        with work.localForm() as local:
+            local.set(0.0)
+        _compat.set_bc(work, self.problem.bcs, x, scale)
+        return work.norm(PETSc.NormType.NORM_INFINITY)
 
     def _assemble_jacobian(self, snes, x: PETSc.Vec, A: PETSc.Mat, P: PETSc.Mat) -> None:
         tick = time.perf_counter()
@@ -138,9 +152,11 @@ class NewtonSolver:
             self.x_last.copy(base)
         problem.u_base.x.scatter_forward()
         x.copy(self.x_last)
-        A.zeroEntries()
-        dolfinx.fem.petsc.assemble_matrix(A, self.jacobian, bcs=problem.bcs)
-        A.assemble()
+        P.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(P, self.jacobian, bcs=problem.bcs)
+        P.assemble()
+        if A.handle != P.handle:
+            A.assemble()
         self.timings["jacobian"] += time.perf_counter() - tick
 
     # ------------------------------------------------------------------ solve
@@ -187,6 +203,7 @@ class NewtonSolver:
         self.b.destroy()
         self.x.destroy()
         self.x_last.destroy()
+        self._bc_work.destroy()
         options = PETSc.Options()
         for key in self._option_keys:
             options.delValue(self._prefix + key.lstrip("-"))

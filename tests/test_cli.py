@@ -76,6 +76,19 @@ def test_petsc_options_reach_the_solver(write_scene, tmp_path):
     assert result.returncode == 1  # one Newton iteration cannot converge
 
 
+def test_a_matrix_free_operator_gives_the_assembled_answer(write_scene, tmp_path):
+    """With ``snes_mf_operator`` the assembled Jacobian is only GMRES's preconditioner (PETSc then passes
+    the solver two matrices, and the assembly must go into the second)."""
+    path = write_scene(SCENE)
+    assembled, free = tmp_path / "assembled", tmp_path / "free"
+    assert run_cli("run", str(path), "--out", str(assembled)).returncode == 0
+    result = run_cli("run", str(path), "--out", str(free), "--petsc-option", "snes_mf_operator=1",
+                     "--petsc-option", "ksp_type=gmres", "--petsc-option", "ksp_rtol=1e-10")
+    assert result.returncode == 0, result.stderr
+    a, b = (json.loads((d / "summary.json").read_text())["final"] for d in (assembled, free))
+    assert b["turns"] == pytest.approx(a["turns"], rel=1e-6)
+
+
 @pytest.mark.mpi
 def test_mpirun_two_ranks_gives_the_serial_answer(write_scene, tmp_path):
     path = write_scene(SCENE)
