@@ -155,7 +155,11 @@ class ResultsWriter:
         by default the temperature."""
         if self._frames is None:
             return
-        self.temperature_field.x.array[:] = temperature
+        cells = self.problem.temperature_cells  # a temperature field: its cell values, not their mean
+        if cells is None:
+            self.temperature_field.x.array[:] = temperature
+        else:
+            self.temperature_field.x.array[self.problem.cell_dofs_scalar] = cells
         temperature = temperature if label is None else label
         curvatures = list(self.problem.curvature_fields().values())
         if self._vtk is not None:

@@ -43,14 +43,20 @@ def test_a_linear_temperature_rolls_the_strip_as_its_mean_does():
     assert kappa[hot].mean() / kappa[cold].mean() == pytest.approx(rise[hot].mean() / rise[cold].mean(), rel=0.05)
 
 
-def test_a_callable_field_equals_the_same_gradient():
+def test_a_callable_field_equals_the_same_gradient(tmp_path):
     function = Temperature(kind="function", function=lambda x, y, z, t: 20.0 + x, start=20.0, end=30.0)
     scene = replace(BILAYER, temperature=function)
     assert choose(scene).model == "3d"  # a callable may vary across the width: no section, no half
     gradient = solve(replace(BILAYER, temperature=GRADIENT, model=replace(BILAYER.model, kind="3d",
                                                                         fidelity="fast")))
-    called = solve(replace(scene, model=replace(scene.model, fidelity="fast")))
+    called = solve(replace(scene, model=replace(scene.model, fidelity="fast")), out=tmp_path)
     assert called.final["turns"] == pytest.approx(gradient.final["turns"], rel=1e-9)
+    # The frames carry the field cell by cell (what `lcfilm render --field temperature` colours by).
+    meshio = pytest.importorskip("meshio")
+    frame = meshio.read(sorted((tmp_path / "frames").glob("*.vtu"))[-1])
+    cells = np.concatenate(frame.cell_data["temperature"])
+    assert cells.min() == pytest.approx(called.final["temperature_min"], abs=1e-9)
+    assert cells.max() == pytest.approx(called.final["temperature_max"], abs=1e-9)
 
 
 def test_a_field_acts_from_the_first_instant_of_a_dynamic_run():
