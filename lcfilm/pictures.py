@@ -218,11 +218,14 @@ def render(results: str | Path, wanted=None, field: str = "curvature", size=(120
 
 
 def _dynamic(results: Path) -> bool:
-    """Frames of a dynamic run are labelled by time (its summary has a ``dynamics`` record)."""
+    """Frames of a dynamic run are labelled by time: its summary has a ``dynamics`` record once the run has
+    ended, and its steps a kinetic energy while it runs."""
     try:
-        return json.loads((results / "summary.json").read_text()).get("dynamics") is not None
+        summary = json.loads((results / "summary.json").read_text())
     except (OSError, ValueError):
         return False
+    steps = summary.get("steps") or [{}]
+    return summary.get("dynamics") is not None or "kinetic_energy" in steps[-1]
 
 
 def _animate(images: list[np.ndarray], field: str, out: Path) -> Path:

@@ -112,3 +112,13 @@ def test_plot_of_a_folder_without_summary_fails_clearly(tmp_path):
     out = run_cli("plot", str(tmp_path))
     assert out.returncode == 1
     assert "summary.json does not exist" in out.stderr
+
+
+def test_frames_of_a_dynamic_run_are_labelled_by_time_while_it_runs(tmp_path):
+    from lcfilm.pictures import _dynamic
+
+    for summary, expected in (({"steps": [{"kinetic_energy": 0.0}]}, True),  # running: no dynamics record yet
+                              ({"dynamics": {"energy_growth": 0.0}, "steps": []}, True),
+                              ({"steps": [{"temperature": 20.0}]}, False), ({}, False)):
+        (tmp_path / "summary.json").write_text(json.dumps(summary))
+        assert _dynamic(tmp_path) is expected, summary
