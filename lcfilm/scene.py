@@ -5,11 +5,15 @@ keys and types and builds the same dataclasses, so a scene written in Python
 and one read from a file go through the same validation. Errors are
 :class:`SceneError` with the key's dotted path, what was found and what was
 expected.
+
+The sections live in modules of their own (``scene_geometry``, ``scene_material``,
+``scene_temperature``, ``scene_loads``); this module holds the director, the
+model, solver and output settings, the :class:`Scene` that joins them, and
+re-exports the rest so that ``lcfilm.scene`` stays the one place to import from.
 """
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields, replace
@@ -19,7 +23,9 @@ from typing import Any
 import numpy as np
 
 from ._validate import SceneError, check_keys, finite, point, positive, require, scalars, typed
+from .scene_geometry import Geometry, Thickness, geometry_from_dict
 from .scene_loads import Contact, Dynamics, Gravity, contact_from_dict, dynamics_from_dict, gravity_from_dict
+from .scene_material import Material, Ply, Table, layers_from_list, material_from_dict, read_csv_columns
 from .scene_temperature import Temperature, temperature_from_dict
 
 try:
@@ -27,210 +33,9 @@ try:
 except ModuleNotFoundError:  # Python < 3.11
     import tomli as tomllib  # type: ignore[no-redef]
 
-
-# --------------------------------------------------------------------------- tables
-
-
-@dataclass(frozen=True)
-class Table:
-    """Piecewise-linear table y(x), held constant beyond its ends (x: temperature or thickness)."""
-
-    x: tuple[float, ...]
-    values: tuple[float, ...]
-    path: str = "table"
-    x_name: str = "temperature"
-
-    def __post_init__(self):
-        require(len(self.x) >= 2, self.path, "expected at least two rows")
-        require(len(self.x) == len(self.values), self.path,
-                 f"expected as many values as {self.x_name}s, got {len(self.values)} and {len(self.x)}")
-        for i, (t, v) in enumerate(zip(self.x, self.values)):
-            finite(t, f"{self.path}.{self.x_name}[{i}]")
-            finite(v, f"{self.path}[{i}]")
-        require(all(b > a for a, b in zip(self.x, self.x[1:])), self.path,
-                 f"expected strictly increasing {self.x_name}s")
-
-    def __call__(self, x):
-        """y at x (a number or a numpy array)."""
-        y = np.interp(x, self.x, self.values)
-        return float(y) if np.ndim(y) == 0 else y
-
-
-def read_csv_columns(filename: Path, columns: tuple[str, ...], path: str) -> dict[str, tuple[float, ...]]:
-    """Read named numeric columns of a CSV file with a header row."""
-    require(filename.is_file(), path, f"expected a CSV file, {str(filename)!r} does not exist")
-    with open(filename, newline="") as handle:
-        reader = csv.DictReader(row for row in handle if not row.lstrip().startswith("#"))
-        header = [h.strip() for h in (reader.fieldnames or [])]
-        missing = [c for c in columns if c not in header]
-        require(not missing, path, f"CSV {filename.name} lacks columns {missing}; it has {header}")
-        out: dict[str, list[float]] = {c: [] for c in columns}
-        for line, row in enumerate(reader, start=2):
-            row = {k.strip(): v for k, v in row.items() if k is not None}
-            for c in columns:
-                try:
-                    out[c].append(float(row[c]))
-                except (TypeError, ValueError):
-                    raise SceneError(path, f"CSV {filename.name} line {line}: {c}={row.get(c)!r} is not a number"
-                                     ) from None
-    return {c: tuple(v) for c, v in out.items()}
-
-
-# --------------------------------------------------------------------------- geometry
-
-
-@dataclass(frozen=True)
-class Thickness:
-    """h(x, y): uniform, linear between two points, or radial."""
-
-    kind: str = "uniform"
-    value: float = 0.05  # uniform
-    start: float = 0.0  # linear: h at `start_point`, `end` at `end_point`
-    end: float = 0.0
-    start_point: tuple[float, float] = (0.0, 0.0)
-    end_point: tuple[float, float] = (1.0, 0.0)
-    center: tuple[float, float] = (0.0, 0.0)  # radial: inner at center, outer at radius
-    inner: float = 0.0
-    outer: float = 0.0
-    radius: float = 1.0
-
-    def __post_init__(self):
-        p = "geometry.thickness"
-        require(self.kind in ("uniform", "linear", "radial"), f"{p}.kind",
-                 f"expected 'uniform', 'linear' or 'radial', got {self.kind!r}")
-        if self.kind == "uniform":
-            positive(self.value, p)
-        elif self.kind == "linear":
-            positive(self.start, f"{p}.start")
-            positive(self.end, f"{p}.end")
-            require(self.start_point != self.end_point, f"{p}.to", "expected 'to' to differ from 'from'")
-        else:
-            positive(self.inner, f"{p}.inner")
-            positive(self.outer, f"{p}.outer")
-            positive(self.radius, f"{p}.radius")
-
-    def _weight(self, x, y):
-        if self.kind == "linear":
-            (x0, y0), (x1, y1) = self.start_point, self.end_point
-            d2 = (x1 - x0) ** 2 + (y1 - y0) ** 2
-            s = ((x - x0) * (x1 - x0) + (y - y0) * (y1 - y0)) / d2
-        else:
-            r = np.hypot(x - self.center[0], y - self.center[1])
-            s = r / self.radius
-        return s
-
-    def evaluate(self, x, y):
-        """h at arrays of points (numpy)."""
-        x = np.asarray(x, dtype=float)
-        if self.kind == "uniform":
-            return np.full_like(x, self.value)
-        s = np.clip(self._weight(x, np.asarray(y, dtype=float)), 0.0, 1.0)
-        a, b = (self.start, self.end) if self.kind == "linear" else (self.inner, self.outer)
-        return a + (b - a) * s
-
-    def minimum(self) -> float:
-        return self.value if self.kind == "uniform" else min(
-            (self.start, self.end) if self.kind == "linear" else (self.inner, self.outer))
-
-
-@dataclass(frozen=True)
-class Geometry:
-    shape: str = "rectangle"
-    length: float = 20.0
-    width: float = 5.0
-    vertices: tuple[tuple[float, float], ...] = ()
-    radius: float = 10.0
-    angle: float = 90.0
-    thickness: Thickness = field(default_factory=Thickness)
-
-    def __post_init__(self):
-        p = "geometry"
-        require(self.shape in ("rectangle", "polygon", "disk", "sector"), f"{p}.shape",
-                 f"expected 'rectangle', 'polygon', 'disk' or 'sector', got {self.shape!r}")
-        if self.shape == "rectangle":
-            positive(self.length, f"{p}.length")
-            positive(self.width, f"{p}.width")
-        elif self.shape == "polygon":
-            require(len(self.vertices) >= 3, f"{p}.vertices", "expected at least three [x, y] vertices")
-            require(abs(_polygon_area(self.vertices)) > 0, f"{p}.vertices", "expected a polygon of non-zero area")
-            crossing = _first_crossing(self.vertices)
-            require(crossing is None, f"{p}.vertices", "expected a simple polygon (no edge crossing another), "
-                     f"but edges {crossing} cross")
-        else:
-            positive(self.radius, f"{p}.radius")
-            if self.shape == "sector":
-                require(isinstance(self.angle, (int, float)) and 0 < self.angle < 360, f"{p}.angle",
-                         f"expected an angle in (0, 360) degrees, got {self.angle!r}")
-        require(isinstance(self.thickness, Thickness), f"{p}.thickness", "expected a Thickness")
-
-    def mesh_key(self) -> dict:
-        """What the thickness-fraction mesh depends on (not the thickness)."""
-        return {"shape": self.shape, "length": self.length, "width": self.width,
-                "vertices": [list(v) for v in self.vertices], "radius": self.radius, "angle": self.angle}
-
-    def area(self) -> float:
-        if self.shape == "rectangle":
-            return self.length * self.width
-        if self.shape == "polygon":
-            return abs(_polygon_area(self.vertices))
-        if self.shape == "disk":
-            return math.pi * self.radius**2
-        return 0.5 * math.radians(self.angle) * self.radius**2
-
-    def in_plane_extent(self) -> float:
-        """Smallest in-plane dimension: the scale fidelity sizes refer to."""
-        if self.shape == "rectangle":
-            return min(self.length, self.width)
-        if self.shape == "polygon":
-            xs = [v[0] for v in self.vertices]
-            ys = [v[1] for v in self.vertices]
-            return min(max(xs) - min(xs), max(ys) - min(ys))
-        return self.radius
-
-    def default_centerline(self) -> tuple[tuple[float, float], tuple[float, float]]:
-        if self.shape == "rectangle":
-            return ((0.0, 0.0), (self.length, 0.0))
-        if self.shape == "polygon":
-            xs = [v[0] for v in self.vertices]
-            ys = [v[1] for v in self.vertices]
-            yc = 0.5 * (min(ys) + max(ys))
-            return ((min(xs), yc), (max(xs), yc))
-        if self.shape == "disk":
-            return ((-self.radius, 0.0), (self.radius, 0.0))
-        half = math.radians(self.angle) / 2
-        return ((0.0, 0.0), (self.radius * math.cos(half), self.radius * math.sin(half)))
-
-
-def _first_crossing(vertices) -> tuple[int, int] | None:
-    """The first pair of non-adjacent edges (i, j) that touch or cross (edge i joins vertex i to i + 1)."""
-    v = np.asarray(vertices, dtype=float)
-    n = len(v)
-    scale = np.abs(v).max() or 1.0
-
-    def orientation(a, b, c):
-        value = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-        return 0 if abs(value) <= 1e-12 * scale**2 else (1 if value > 0 else -1)
-
-    def on_segment(a, b, c):  # c on segment ab, given collinear
-        return min(a[0], b[0]) - 1e-12 * scale <= c[0] <= max(a[0], b[0]) + 1e-12 * scale and \
-            min(a[1], b[1]) - 1e-12 * scale <= c[1] <= max(a[1], b[1]) + 1e-12 * scale
-
-    for i in range(n):
-        p1, p2 = v[i], v[(i + 1) % n]
-        for j in range(i + 1, n):
-            if j == i + 1 or (i == 0 and j == n - 1):
-                continue  # neighbours share a vertex
-            q1, q2 = v[j], v[(j + 1) % n]
-            o = (orientation(p1, p2, q1), orientation(p1, p2, q2), orientation(q1, q2, p1), orientation(q1, q2, p2))
-            if (o[0] != o[1] and o[2] != o[3]) or any(
-                    k == 0 and on_segment(*segment) for k, segment in
-                    zip(o, ((p1, p2, q1), (p1, p2, q2), (q1, q2, p1), (q1, q2, p2)))):
-                return (i, j)
-    return None
-
-
-def _polygon_area(vertices) -> float:
-    return 0.5 * sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(vertices, vertices[1:] + vertices[:1]))
+__all__ = ["Contact", "Director", "Dynamics", "FIDELITIES", "Geometry", "Gravity", "InPlane", "MODEL_KINDS",
+           "Material", "Model", "Output", "Ply", "Scene", "SceneError", "Solver", "Supports", "Table",
+           "Temperature", "Thickness", "describe", "read_csv_columns", "scene_from_dict"]
 
 
 # --------------------------------------------------------------------------- director
@@ -276,123 +81,6 @@ class Director:
                      f"expected a tilt in [-90, 90] degrees, got {value!r}")
         for name in ("angle", "angle_bottom", "angle_top"):
             finite(getattr(self, name), f"{p}.{name}")
-
-
-# --------------------------------------------------------------------------- material
-
-
-_MATERIAL_CONSTANTS = ("E_parallel", "E_perpendicular", "nu_parallel", "nu_perpendicular", "G_parallel",
-                       "alpha_parallel", "alpha_perpendicular")
-
-
-@dataclass(frozen=True)
-class Material:
-    E_parallel: float = 1000.0
-    E_perpendicular: float = 1000.0
-    nu_parallel: float = 0.3
-    nu_perpendicular: float = 0.3
-    G_parallel: float | None = None
-    alpha_parallel: float = -9.0e-5
-    alpha_perpendicular: float = 2.7e-4
-    reference_temperature: float = 20.0
-    density: float = 1.2e-9
-    # Tabulated alternatives: ε∥(T), ε⊥(T) replace the α's; E∥(T), E⊥(T) the constant moduli.
-    strain_parallel: Table | None = None
-    strain_perpendicular: Table | None = None
-    modulus_parallel: Table | None = None
-    modulus_perpendicular: Table | None = None
-    path: str = "material"
-
-    def __post_init__(self):
-        p = self.path
-        positive(self.E_parallel, f"{p}.E_parallel")
-        positive(self.E_perpendicular, f"{p}.E_perpendicular")
-        finite(self.nu_parallel, f"{p}.nu_parallel")
-        finite(self.nu_perpendicular, f"{p}.nu_perpendicular")
-        if self.G_parallel is not None:
-            positive(self.G_parallel, f"{p}.G_parallel")
-        finite(self.alpha_parallel, f"{p}.alpha_parallel")
-        finite(self.alpha_perpendicular, f"{p}.alpha_perpendicular")
-        finite(self.reference_temperature, f"{p}.reference_temperature")
-        positive(self.density, f"{p}.density")
-        require((self.strain_parallel is None) == (self.strain_perpendicular is None), f"{p}.strain_table",
-                 "expected both parallel and perpendicular strain tables, or neither")
-        require((self.modulus_parallel is None) == (self.modulus_perpendicular is None), f"{p}.modulus_table",
-                 "expected both parallel and perpendicular modulus tables, or neither")
-        # ν admissibility: the compliance must be positive definite at every tabulated modulus.
-        require(-1.0 < self.nu_perpendicular < 1.0, f"{p}.nu_perpendicular",
-                 f"expected -1 < nu_perpendicular < 1, got {self.nu_perpendicular}")
-        for E1, E2 in self._modulus_pairs():
-            limit = math.sqrt(0.5 * (1.0 - self.nu_perpendicular) * E1 / E2)
-            require(abs(self.nu_parallel) < limit, f"{p}.nu_parallel",
-                     f"expected |nu_parallel| < {limit:.4g} for E_parallel={E1:g}, E_perpendicular={E2:g} and "
-                     f"nu_perpendicular={self.nu_perpendicular:g} (positive-definite stiffness), "
-                     f"got {self.nu_parallel}")
-
-    def _modulus_pairs(self):
-        if self.modulus_parallel is None:
-            return [(self.E_parallel, self.E_perpendicular)]
-        temps = sorted(set(self.modulus_parallel.x) | set(self.modulus_perpendicular.x))
-        return [(self.modulus_parallel(t), self.modulus_perpendicular(t)) for t in temps]
-
-    def moduli(self, T: float) -> tuple[float, float]:
-        if self.modulus_parallel is None:
-            return self.E_parallel, self.E_perpendicular
-        return self.modulus_parallel(T), self.modulus_perpendicular(T)
-
-    def shear_modulus(self, E1: float, E2: float) -> float:
-        """G∥; by default Huber's estimate E1 E2 / (E1 + E2 + 2 ν∥ E2), = E/(2(1+ν)) when isotropic."""
-        if self.G_parallel is not None:
-            if self.modulus_parallel is None:
-                return self.G_parallel
-            # A fixed G∥ with tabulated moduli scales with E⊥, keeping its ratio at the reference.
-            E1r, E2r = self.moduli(self.reference_temperature)
-            return self.G_parallel * E2 / E2r
-        return E1 * E2 / (E1 + E2 + 2.0 * self.nu_parallel * E2)
-
-    def strains(self, T: float) -> tuple[float, float]:
-        """(ε∥, ε⊥) at temperature T."""
-        if self.strain_parallel is not None:
-            return self.strain_parallel(T), self.strain_perpendicular(T)
-        dT = T - self.reference_temperature
-        return self.alpha_parallel * dT, self.alpha_perpendicular * dT
-
-
-@dataclass(frozen=True)
-class Ply:
-    """A ply of the film. ``fraction`` is its share of the local thickness: a number, or a table
-    against the total thickness (mm) where the ply depths depend on it (as measured by SEM)."""
-
-    fraction: float | Table
-    tilt: float = 0.0
-    angle: float = 0.0
-    material: Material | None = None  # None: the scene's material
-    index: int = 0
-
-    def __post_init__(self):
-        p = f"layers[{self.index}]"
-        if isinstance(self.fraction, Table):
-            require(self.fraction.x_name == "thickness", f"{p}.fraction",
-                     f"expected a table against thickness, got one against {self.fraction.x_name}")
-            for i, (h, f) in enumerate(zip(self.fraction.x, self.fraction.values)):
-                require(h > 0, f"{p}.fraction.thickness[{i}]", f"expected a positive thickness (mm), got {h!r}")
-                require(0 < f <= 1, f"{p}.fraction[{i}]", f"expected a fraction in (0, 1], got {f!r}")
-        else:
-            require(isinstance(self.fraction, (int, float)) and 0 < self.fraction <= 1, f"{p}.fraction",
-                     f"expected a fraction in (0, 1] or a table against thickness, got {self.fraction!r}")
-        require(isinstance(self.tilt, (int, float)) and -90 <= self.tilt <= 90, f"{p}.tilt",
-                 f"expected a tilt in [-90, 90] degrees, got {self.tilt!r}")
-        finite(self.angle, f"{p}.angle")
-
-    def fraction_at(self, thickness):
-        """The ply's share of a total thickness (number or numpy array, mm)."""
-        if isinstance(self.fraction, Table):
-            return self.fraction(thickness)
-        return self.fraction if np.ndim(thickness) == 0 else np.full(np.shape(thickness), float(self.fraction))
-
-    @property
-    def thickness_breakpoints(self) -> tuple[float, ...]:
-        return self.fraction.x if isinstance(self.fraction, Table) else ()
 
 
 # --------------------------------------------------------------------------- loading, supports, model
@@ -605,39 +293,6 @@ class Scene:
 
 # --------------------------------------------------------------------------- dict → dataclasses
 
-def _thickness(value, path: str) -> Thickness:
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        positive(value, path)
-        return Thickness(kind="uniform", value=float(value))
-    check_keys(value, {"kind", "value", "start", "end", "from", "to", "center", "inner", "outer", "radius"}, path)
-    kind = typed(value, "kind", str, path, "uniform")
-    kwargs = scalars(value, {"value": float, "start": float, "end": float, "inner": float, "outer": float,
-                              "radius": float}, path)
-    if "from" in value:
-        kwargs["start_point"] = point(value["from"], f"{path}.from")
-    if "to" in value:
-        kwargs["end_point"] = point(value["to"], f"{path}.to")
-    if "center" in value:
-        kwargs["center"] = point(value["center"], f"{path}.center")
-    required = {"uniform": ("value",), "linear": ("start", "end", "from", "to"),
-                "radial": ("inner", "outer", "radius")}.get(kind, ())
-    for key in required:
-        require(key in value, f"{path}.{key}", f"required for kind = {kind!r}")
-    return Thickness(kind=kind, **kwargs)
-
-
-def _geometry(data: dict) -> Geometry:
-    p = "geometry"
-    check_keys(data, {"shape", "length", "width", "vertices", "radius", "angle", "thickness"}, p)
-    kwargs = scalars(data, {"shape": str, "length": float, "width": float, "radius": float, "angle": float}, p)
-    if "vertices" in data:
-        require(isinstance(data["vertices"], list), f"{p}.vertices", "expected a list of [x, y]")
-        kwargs["vertices"] = tuple(point(v, f"{p}.vertices[{i}]") for i, v in enumerate(data["vertices"]))
-    require("thickness" in data, f"{p}.thickness", "required: a number (mm) or a thickness table")
-    kwargs["thickness"] = _thickness(data["thickness"], f"{p}.thickness")
-    return Geometry(**kwargs)
-
-
 def _director(data: dict) -> Director:
     p = "director"
     check_keys(data, {"profile", "tilt", "angle", "tilt_bottom", "tilt_top", "angle_bottom", "angle_top",
@@ -652,68 +307,6 @@ def _director(data: dict) -> Director:
             ip["center"] = point(data["in_plane"]["center"], f"{q}.center")
         kwargs["in_plane"] = InPlane(**ip)
     return Director(**kwargs)
-
-
-def _table(value, path: str, base: Path, column: str, x_name: str = "temperature") -> Table:
-    """A piecewise-linear table: inline {<x_name> = [...], value = [...]}, or from a CSV file with a
-    header row: 'file.csv' (columns <x_name> and <column>) or {file = "file.csv", column = "name"}."""
-    if isinstance(value, str):
-        value = {"file": value}
-    require(isinstance(value, dict), path, f"expected a table, a CSV file name or a number, got {value!r}")
-    if "file" in value:
-        check_keys(value, {"file", "column"}, path)
-        file = typed(value, "file", str, path)
-        column = typed(value, "column", str, path, column)
-        cols = read_csv_columns(base / file, (x_name, column), path)
-        return Table(cols[x_name], cols[column], path=path, x_name=x_name)
-    check_keys(value, {x_name, "value"}, path)
-    for key in (x_name, "value"):
-        require(isinstance(value.get(key), list) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                                                          for v in value.get(key, [])),
-                 f"{path}.{key}", "expected a list of numbers")
-    return Table(tuple(float(t) for t in value[x_name]), tuple(float(v) for v in value["value"]), path=path,
-                 x_name=x_name)
-
-
-_MATERIAL_SCALARS = {"E_parallel": float, "E_perpendicular": float, "nu_parallel": float, "nu_perpendicular": float,
-                     "G_parallel": float, "alpha_parallel": float, "alpha_perpendicular": float,
-                     "reference_temperature": float, "density": float}
-_MATERIAL_TABLES = {"strain_parallel": "strain_parallel", "strain_perpendicular": "strain_perpendicular",
-                    "modulus_parallel": "E_parallel", "modulus_perpendicular": "E_perpendicular"}
-
-
-def _material(data: dict, path: str, base: Path, parent: Material | None = None) -> Material:
-    check_keys(data, set(_MATERIAL_SCALARS) | set(_MATERIAL_TABLES), path)
-    kwargs: dict[str, Any] = scalars(data, _MATERIAL_SCALARS, path)
-    for key, column in _MATERIAL_TABLES.items():
-        if key in data:
-            kwargs[key] = _table(data[key], f"{path}.{key}", base, column)
-    kwargs["path"] = path
-    if parent is not None:
-        return replace(parent, **kwargs)
-    return Material(**kwargs)
-
-
-def _fraction(value, path: str, base: Path) -> float | Table:
-    """A ply fraction: a number, or a table against the total thickness in mm."""
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        return float(value)
-    return _table(value, path, base, "fraction", x_name="thickness")
-
-
-def _layers(items, base: Path, material: Material) -> tuple[Ply, ...]:
-    require(isinstance(items, list) and items, "layers", "expected an array of tables [[layers]]")
-    plies = []
-    for i, item in enumerate(items):
-        p = f"layers[{i}]"
-        check_keys(item, {"fraction", "tilt", "angle", "material"}, p)
-        require("fraction" in item, f"{p}.fraction", "required: the ply's share of the thickness")
-        kwargs = scalars(item, {"tilt": float, "angle": float}, p)
-        kwargs["fraction"] = _fraction(item["fraction"], f"{p}.fraction", base)
-        if "material" in item:
-            kwargs["material"] = _material(item["material"], f"{p}.material", base, parent=material)
-        plies.append(Ply(index=i, **kwargs))
-    return tuple(plies)
 
 
 def _model(data: dict) -> Model:
@@ -772,11 +365,11 @@ def scene_from_dict(data: dict, base: Path = Path(".")) -> Scene:
     if "name" in data:
         kwargs["name"] = typed(data, "name", str, "")
     require("geometry" in data, "geometry", "required section [geometry] is missing")
-    kwargs["geometry"] = _geometry(data["geometry"])
-    material = _material(data.get("material", {}), "material", base)
+    kwargs["geometry"] = geometry_from_dict(data["geometry"])
+    material = material_from_dict(data.get("material", {}), "material", base)
     kwargs["material"] = material
     if "layers" in data:
-        kwargs["layers"] = _layers(data["layers"], base, material)
+        kwargs["layers"] = layers_from_list(data["layers"], base, material)
         director = _director(data.get("director", {}))
         extra = set(data.get("director", {})) - {"in_plane", "profile"}
         require(not extra, f"director.{sorted(extra)[0]}" if extra else "director",
