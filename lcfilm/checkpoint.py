@@ -21,7 +21,8 @@ from mpi4py import MPI
 from .output import write_json_atomic
 
 ARRAYS = ("u", "v", "a")
-OPTIONAL = ("heat",)  # the heat-exchange temperatures, per local cell, where the scene has them
+OPTIONAL = ("heat", "contact_region")  # per local cell, where the scene has them: the heat-exchange
+# temperatures, the hot-plate rule's last contact region
 
 
 class CheckpointError(RuntimeError):

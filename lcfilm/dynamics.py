@@ -76,6 +76,8 @@ class TimeStepper:
                  "time": self.time, "step": self.step}
         if self.problem.heat is not None:
             state["heat"] = self.problem.heat.values.copy()
+        if self.problem.contact_region is not None:
+            state["contact_region"] = self.problem.contact_region.copy()
         return state
 
     def restore(self, state: dict) -> None:
@@ -95,6 +97,8 @@ class TimeStepper:
             if heat is None or len(heat) != len(self.problem.heat.values):
                 raise CheckpointError("the checkpoint holds no heat-exchange temperatures for this model's cells")
             self.problem.heat.values = np.asarray(heat, dtype=float).copy()
+        if "contact_region" in state:
+            self.problem.contact_region = np.asarray(state["contact_region"], dtype=float).copy()
         self._set_time(self.time)
 
     def _set_time(self, t: float) -> None:

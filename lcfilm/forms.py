@@ -99,6 +99,9 @@ class FilmProblem:
         # A static solve ramps a temperature field on from the material's reference temperature.
         self.ramp_origin = scene.material.reference_temperature
         self.heat = None  # the heat-exchange temperatures, per local cell
+        # hot-plate: each local cell's distance from the last contact region that was not empty (None before
+        # the film has touched): a film that hops off the plate for a step keeps its temperatures.
+        self.contact_region: np.ndarray | None = None
         if scene.temperature.kind == "heat-exchange":
             densities = np.array([scene.ply_material(i).density for i in range(len(scene.plies))])[self.ply_index]
             self.heat = HeatExchange(scene.temperature, densities, h)
@@ -317,10 +320,13 @@ class FilmProblem:
         owned, height = self._owned_heights()
         touching = np.vstack(self.comm.allgather(owned[height - self.scene.contact.plane <= gap, :2]))
         if len(touching) == 0:
-            return np.full(len(self.midpoints), np.inf)
+            # Off the plate: the region where it last touched (measured: with none, the rocking triangle's
+            # temperature flipped from 50–72 °C to 33 °C throughout and back as it hopped). Never touched: far.
+            return np.full(len(self.midpoints), np.inf) if self.contact_region is None else self.contact_region
         to_region, _ = cKDTree(touching).query(self.midpoints[:, :2])
         to_nearest, _ = cKDTree(self._node_reference[:, :2]).query(self.midpoints[:, :2])
-        return np.maximum(to_region - to_nearest, 0.0)
+        self.contact_region = np.maximum(to_region - to_nearest, 0.0)
+        return self.contact_region
 
     @property
     def needs_ramp(self) -> bool:

@@ -158,6 +158,21 @@ def test_hot_plate_falls_linearly_with_the_distance_from_the_contact_region():
     assert T.max() == 70.0 and T.min() == pytest.approx(33.0)
 
 
+def test_hot_plate_keeps_the_last_contact_region_while_the_film_is_off_the_plate():
+    """The tilted strip of the test above, then lifted 1 mm clear of the plate (a hop): no point is within
+    the gap, and each cell keeps the temperature of the region it last touched with, rather than dropping
+    to ``far`` (a film that has never touched is at ``far``: the parametrised test above)."""
+    problem = _hot_plate(0.0).problem
+    block = problem.kin.gdim
+    x = problem.kin.reference_points(problem.V.tabulate_dof_coordinates())[:, 0]
+    problem.u.x.array[:] = 0.0
+    problem.u.x.array[block - 1::block] = 5e-4 * x
+    touching = problem.temperature_at(0.0)
+    problem.u.x.array[block - 1::block] += 1.0
+    assert np.array_equal(problem.temperature_at(0.0), touching)
+    assert touching.min() == pytest.approx(33.0) and touching.max() == 70.0
+
+
 def test_hot_plate_is_checked():
     with pytest.raises(SceneError, match="temperature.distance"):
         Temperature(kind="hot-plate", plate=70.0, far=33.0)
