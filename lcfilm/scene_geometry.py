@@ -122,9 +122,16 @@ class Geometry:
         if self.shape == "rectangle":
             return ((0.0, 0.0), (self.length, 0.0))
         if self.shape == "polygon":
-            xs = [v[0] for v in self.vertices]
+            # Along x at mid-height, between the outline's first and last crossings of that line (a skewed
+            # outline, a parallelogram, does not reach its extreme x there).
             ys = [v[1] for v in self.vertices]
             yc = 0.5 * (min(ys) + max(ys))
+            xs = []
+            for (x0, y0), (x1, y1) in zip(self.vertices, self.vertices[1:] + self.vertices[:1]):
+                if y0 == y1 == yc:
+                    xs += [x0, x1]
+                elif min(y0, y1) <= yc <= max(y0, y1) and y0 != y1:
+                    xs.append(x0 + (yc - y0) * (x1 - x0) / (y1 - y0))
             return ((min(xs), yc), (max(xs), yc))
         if self.shape == "disk":
             return ((-self.radius, 0.0), (self.radius, 0.0))

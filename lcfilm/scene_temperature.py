@@ -32,7 +32,8 @@ class Temperature:
       (a point within ``gap`` mm of it) it has the ``plate`` temperature; elsewhere T falls linearly with
       the in-plane reference distance from the nearest touching point, reaching ``far`` at ``distance`` mm
       (and held beyond). Re-evaluated at the start of every time step from the converged state; a film
-      touching nowhere is at ``far`` throughout. Its start and end are ``plate`` and ``far``. With
+      that has never touched is at ``far`` throughout, one off the plate keeps the region where it last
+      touched. Its start and end are ``plate`` and ``far``. With
       ``rise_time`` (s) the rule is switched on linearly over that time from the material's reference
       temperature (a plate heating up, rather than a film put down on a hot plate at once).
 
@@ -138,7 +139,7 @@ class Temperature:
 
     def hot_plate(self, distances, time: float, origin: float) -> np.ndarray:
         """The hot-plate rule at in-plane reference distances (mm) from the contact region (inf where the
-        film touches nowhere: ``far``); with ``rise_time``, switched on linearly over it from ``origin``."""
+        film has not touched: ``far``); with ``rise_time``, switched on linearly over it from ``origin``."""
         share = np.clip(np.asarray(distances, dtype=float) / self.distance, 0.0, 1.0)
         rule = self.plate + share * (self.far - self.plate)
         if self.rise_time is None or time >= self.rise_time:

@@ -1,5 +1,6 @@
 """Scene validation: bad input is rejected before meshing, naming the key and what was expected."""
 
+import numpy as np
 import pytest
 from conftest import run_cli
 
@@ -170,3 +171,17 @@ def test_solver_method_defaults_to_auto_and_is_checked(write_scene):
     assert Scene.from_toml(write_scene(GOOD)).solver.method == "auto"
     with pytest.raises(SceneError, match="solver.method: expected 'auto', 'steps' or 'arc-length'"):
         Scene.from_toml(write_scene(GOOD + '[solver]\nmethod = "riks"\n'))
+
+
+@pytest.mark.parametrize("vertices, line", [
+    (((0.0, -15.0), (25.980762, 0.0), (0.0, 15.0)), ((0.0, 0.0), (25.980762, 0.0))),  # the seed's triangle
+    (((0.0, -7.5), (30.0, -7.5), (38.660254, 7.5), (8.660254, 7.5)), ((4.330127, 0.0), (34.330127, 0.0))),
+    (((0.0, 0.0), (10.0, 0.0), (10.0, 4.0), (0.0, 4.0)), ((0.0, 2.0), (10.0, 2.0))),
+])
+def test_a_polygon_s_default_centerline_spans_the_film_at_mid_height(vertices, line):
+    """Along x at mid-height from edge to edge: a parallelogram's extreme x are not on that line (its
+    centerline began outside the film, and the run stopped)."""
+    from lcfilm.scene import Geometry
+
+    start, end = Geometry(shape="polygon", vertices=vertices).default_centerline()
+    assert np.allclose([start, end], line, rtol=0, atol=1e-12)
