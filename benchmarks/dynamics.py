@@ -4,6 +4,7 @@ wall seconds per simulated second.
     .venv/bin/python benchmarks/dynamics.py                   # both cases, all fidelities → docs/dynamics.md
     .venv/bin/python benchmarks/dynamics.py --quick           # fast only, shortened
     LCFILM_BENCH_RANKS=2 .venv/bin/python benchmarks/dynamics.py --cases triangle --fidelities fast
+    ... --newton direct                                       # a new LU at every Newton iteration
 
 Cases:
 - cantilever: 10 × 1 mm bilayer strip, 50 µm, clamped, 0.1 K step; ten first-mode periods at 40 steps
@@ -28,26 +29,28 @@ L, H, E, RHO = 10.0, 0.05, 1000.0, 1.2e-9
 PERIOD = 2.0 * math.pi / (1.87510407**2 * math.sqrt((E * H**3 / 12.0) / (RHO * H * L**4)))
 
 
-def _scene(case: str, fidelity: str, end_time: float | None):
+def _scene(case: str, fidelity: str, end_time: float | None, newton: str = "auto"):
     from dataclasses import replace
 
     from lcfilm.scene import Director, Geometry, Model, Ply, Scene, Temperature, Thickness
+    from lcfilm.scene import Solver as SolverSettings
     from lcfilm.scene_loads import Dynamics
 
     if case == "triangle":
         scene = Scene.from_toml(ROOT / "demos" / "motion" / "triangle_on_plate.toml")
         dynamics = scene.dynamics if end_time is None else replace(scene.dynamics, end_time=end_time)
-        return replace(scene, model=replace(scene.model, fidelity=fidelity), dynamics=dynamics)
+        return replace(scene, model=replace(scene.model, fidelity=fidelity), dynamics=dynamics,
+                       solver=replace(scene.solver, newton=newton))
     return Scene(name="cantilever", geometry=Geometry(length=L, width=1.0, thickness=Thickness(value=H)),
                  layers=(Ply(fraction=0.5, tilt=90.0), Ply(fraction=0.5, tilt=0.0, index=1)),
                  director=Director(profile="layers"),
                  temperature=Temperature(kind="table", time=(0.0, 1e-4, 1.0), value=(20.0, 20.1, 20.1)),
                  dynamics=Dynamics(end_time=end_time or 10.25 * PERIOD, time_step=1e-5, max_step=PERIOD / 40,
                                    rho_infinity=1.0),
-                 model=Model(fidelity=fidelity))
+                 model=Model(fidelity=fidelity), solver=SolverSettings(newton=newton))
 
 
-def run_one(case: str, fidelity: str, end_time: str) -> dict:
+def run_one(case: str, fidelity: str, end_time: str, newton: str) -> dict:
     import time
 
     import numpy as np
@@ -56,14 +59,16 @@ def run_one(case: str, fidelity: str, end_time: str) -> dict:
     from lcfilm.cli import configure_logging
 
     configure_logging(verbose=False, quiet=True)
-    scene = _scene(case, fidelity, float(end_time) if end_time != "-" else None)
+    scene = _scene(case, fidelity, float(end_time) if end_time != "-" else None, newton)
     tick = time.perf_counter()
     result = solve(scene)
     wall = time.perf_counter() - tick
     steps = result.steps[1:]
     simulated = result.steps[-1]["time"]
     split = result.time_split
-    row = {"case": case, "fidelity": fidelity, "model": result.discretisation.get("kind"), "dofs": result.dofs,
+    row = {"case": case, "fidelity": fidelity, "newton": split.get("newton", newton),
+           "model": result.discretisation.get("kind"),
+           "dofs": result.dofs, "lus": split.get("jacobians", 0),
            "status": result.status, "message": result.message, "steps": len(steps),
            "newton_per_step": float(np.mean([s["newton_iterations"] for s in steps])) if steps else float("nan"),
            "s_per_step": wall / max(len(steps), 1), "simulated_s": simulated,
@@ -91,11 +96,13 @@ def run_one(case: str, fidelity: str, end_time: str) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--one", nargs=3, metavar=("CASE", "FIDELITY", "END_TIME"))
+    parser.add_argument("--one", nargs=4, metavar=("CASE", "FIDELITY", "END_TIME", "NEWTON"))
     parser.add_argument("--quick", action="store_true", help="fast only; the triangle for 20 ms")
     parser.add_argument("--cases", default="cantilever,triangle")
     parser.add_argument("--fidelities", help="comma-separated (default: all)")
     parser.add_argument("--end-time", type=float, help="the triangle's simulated time (s)")
+    parser.add_argument("--newton", default="auto", choices=("auto", "direct", "krylov"),
+                        help="the scene's solver.newton (auto: Newton–Krylov for time steps)")
     parser.add_argument("--out", default=str(ROOT / "docs" / "dynamics.md"))
     args = parser.parse_args()
     if args.one:
@@ -110,7 +117,7 @@ def main() -> None:
     for case in args.cases.split(","):
         for fidelity in fidelities:
             length = "-" if case == "cantilever" or end_time is None else str(end_time)
-            row, error = launch(__file__, [case, fidelity, length], ranks)
+            row, error = launch(__file__, [case, fidelity, length, args.newton], ranks)
             rows.append(row or {"case": case, "fidelity": fidelity, "status": f"error: {error}"})
             print(json.dumps(rows[-1]), flush=True)
     write_table(rows, Path(args.out), ranks)
@@ -118,19 +125,19 @@ def main() -> None:
 
 def write_table(rows: list[dict], out: Path, ranks: int) -> None:
     lines = [f"# Dynamics: cost of time integration ({ranks} rank(s))", "", "Written by `benchmarks/dynamics.py`.",
-             "", "| case | fidelity | model | DOFs | steps | Newton / step | s / step | simulated s | "
-             "wall s / simulated s | assembly s | linear s | peak MB | check | status |", "|---" * 14 + "|"]
+             "", "| case | fidelity | Newton | model | DOFs | steps | Newton / step | LUs | s / step | simulated s | "
+             "wall s / simulated s | assembly s | linear s | peak MB | check | status |", "|---" * 16 + "|"]
     for r in rows:
         if "steps" not in r:
-            lines.append(f"| {r['case']} | {r['fidelity']} | | | | | | | | | | | | {r['status']} |")
+            lines.append(f"| {r['case']} | {r['fidelity']} |" + " |" * 13 + f" {r['status']} |")
             continue
         if r["case"] == "cantilever":
             check = (f"period {100 * r['period_error']:+.2f} % vs Euler–Bernoulli, energy drift "
                      f"{r['energy_drift']:.1e} of the kinetic energy")
         else:
             check = f"contact force / weight {r['contact_force_over_weight']:.4f}, tips lifted {r['lifted_tips_mm']} mm"
-        lines.append(f"| {r['case']} | {r['fidelity']} | {r['model']} | {r['dofs']} | {r['steps']} | "
-                     f"{r['newton_per_step']:.2f} | {r['s_per_step']:.3f} | {r['simulated_s']:.4g} | "
+        lines.append(f"| {r['case']} | {r['fidelity']} | {r['newton']} | {r['model']} | {r['dofs']} | {r['steps']} | "
+                     f"{r['newton_per_step']:.2f} | {r['lus']} | {r['s_per_step']:.3f} | {r['simulated_s']:.4g} | "
                      f"{r['wall_per_simulated_s']:.4g} | {r['assembly_s']:.1f} | {r['linear_s']:.1f} | "
                      f"{r['peak_mb']:.0f} | {check} | {r['status']} |")
     out.write_text("\n".join(lines) + "\n")

@@ -193,6 +193,10 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
             writer.write_summary(result.summary())
             if scene.dynamics is not None and outcome is not None and index % scene.output.checkpoint_every == 0:
                 checkpoint.write(Path(out), comm, stepper.state(), result.steps, index, scene)
+        if scene.dynamics is not None and outcome is not None and index % scene.output.checkpoint_every == 0:
+            # A run resumed from here starts on a new preconditioner: so does this one, and the two take the
+            # same Newton path (with or without a results directory).
+            solver.refresh_preconditioner()
 
     if restart is None:
         on_step(None)  # the flat reference state, step 0

@@ -152,6 +152,11 @@ class Solver:
     # Inertia of the tangent after every step, and a switch onto the buckled branch at a bifurcation
     # (stability.py). auto: on where the film can buckle (not a strip that bends about y alone).
     stability: str = "auto"  # auto | on | off
+    # direct: every Newton iteration assembles the Jacobian and factorises it. krylov: Newton–Krylov, GMRES on
+    # the residual's finite-difference directional derivatives, preconditioned by the LU of an assembled
+    # Jacobian that is refreshed only when GMRES slows (solver.py). auto: krylov for time steps of a model with
+    # at least 3000 DOFs (below that an LU is cheap: measured), else direct.
+    newton: str = "auto"  # auto | direct | krylov
     petsc_options: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self):
@@ -169,6 +174,8 @@ class Solver:
                  f"expected 'mixed' or 'displacement', got {self.stress_predictor!r}")
         require(self.stability in ("auto", "on", "off"), "solver.stability",
                  f"expected 'auto', 'on' or 'off', got {self.stability!r}")
+        require(self.newton in ("auto", "direct", "krylov"), "solver.newton",
+                 f"expected 'auto', 'direct' or 'krylov', got {self.newton!r}")
 
 
 @dataclass(frozen=True)
@@ -227,6 +234,9 @@ class Scene:
                     "'table' (time, value), a field, or a uniform one with start == end")
         else:
             require(self.temperature.kind != "table", "temperature.kind", "a table against time needs [dynamics]")
+            require(self.solver.newton != "krylov", "solver.newton", "'krylov' is for time steps (it needs "
+                    "[dynamics]): arc-length continuation works on the assembled Jacobian; expected 'auto' or "
+                    "'direct'")
         if self.temperature.kind in ("hot-plate", "heat-exchange"):
             require(self.contact is not None and self.dynamics is not None, "temperature.kind",
                     f"'{self.temperature.kind}' follows the film's contact with the plate: it needs [contact] and "
@@ -322,12 +332,12 @@ def _solver(data: dict) -> Solver:
     p = "solver"
     check_keys(data, {"method", "initial_step", "min_step", "max_step", "switch_step", "max_iterations",
                        "target_iterations", "rtol", "atol", "stol", "stress_predictor", "stability",
-                       "petsc_options"}, p)
+                       "newton", "petsc_options"}, p)
     kwargs = scalars(data, {"method": str, "initial_step": float, "min_step": float, "max_step": float,
                              "switch_step": float,
                              "max_iterations": int, "target_iterations": int, "rtol": float, "atol": float,
                              "stol": float,
-                             "stress_predictor": str, "stability": str}, p)
+                             "stress_predictor": str, "stability": str, "newton": str}, p)
     if "petsc_options" in data:
         options = data["petsc_options"]
         check_keys(options, set(options) if isinstance(options, dict) else set(), f"{p}.petsc_options")

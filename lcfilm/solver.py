@@ -5,6 +5,15 @@ be the most robust here, since a backtracking search shortens the large
 rotation steps the mixed Jacobian makes possible). The linear solver is a
 direct LU (MUMPS when PETSc has it): Krylov methods with algebraic
 multigrid diverged on these thin, high-aspect-ratio degree-2 meshes.
+
+Time steps (``solver.newton = "krylov"``, the default with [dynamics]) use
+Newton–Krylov instead: GMRES on finite-difference products of the exact
+Jacobian (``snes_mf_operator``: one residual each), preconditioned by the
+LU of the assembled Jacobian, which is kept while GMRES converges in at
+most ``KRYLOV_REFRESH`` iterations and refreshed at the next Newton
+iteration when it does not. A residual costs about 1/100 of a Jacobian
+assembly and factorisation (the triangle on the plate: 0.005 s against
+0.5 s), so a Newton iteration on an LU several steps old is much cheaper.
 Any PETSc option can be passed on (scene ``[solver.petsc_options]`` or
 ``lcfilm run --petsc-option``).
 """
@@ -25,6 +34,16 @@ from .forms import FilmProblem
 from .scene import Solver as SolverSettings
 
 logger = logging.getLogger(__name__)
+
+# Newton–Krylov: GMRES iterations beyond which the preconditioner's LU is refreshed at the next Newton iteration.
+# Measured on the triangle on the plate (1 rank, a shared 2-core machine), its first 3 ms with GMRES to 1e-4:
+# 10 → 41.7 s, 20 → 38.6 s, 40 → 58.4 s, against 71.2 s with a new Jacobian at every Newton iteration; its first
+# 20 ms with GMRES to 1e-7: 10 → 248 s (187 LUs), 20 → 243 s (114 LUs).
+KRYLOV_REFRESH = 20
+# solver.newton = "auto" takes Newton–Krylov for time steps of at least this many DOFs. Measured (the benchmark,
+# benchmarks/dynamics.py): the cantilever's section, 518 and 686 DOFs, 1.7× and 1.3× slower than a new LU at
+# every iteration (an LU that small is cheap); the triangle on the plate, 7410 DOFs, 1.36× faster.
+KRYLOV_MIN_DOFS = 3000
 
 
 def direct_solver_package() -> str:
@@ -58,6 +77,11 @@ class NewtonSolver:
         self.problem = problem
         self.settings = settings
         self.mixed = settings.stress_predictor == "mixed"
+        index_map = problem.V.dofmap.index_map
+        dofs = index_map.size_global * problem.V.dofmap.index_map_bs
+        self.krylov = settings.newton == "krylov" or (settings.newton == "auto" and problem.scene.dynamics is not None
+                                                      and dofs >= KRYLOV_MIN_DOFS)
+        self._refresh = True  # Newton–Krylov: assemble and factorise the preconditioner at the next chance
         self.residual = dolfinx.fem.form(problem.residual_form)
         self.jacobian = dolfinx.fem.form(problem.jacobian_form)
         self.b = dolfinx.fem.petsc.create_vector(self.residual)
@@ -73,6 +97,7 @@ class NewtonSolver:
         # Where the time goes (s, this rank): residual and Jacobian assembly, and all Newton work
         # (the rest of which is the linear solves: MUMPS factorisation and triangular solves).
         self.timings = {"residual": 0.0, "jacobian": 0.0, "newton": 0.0}
+        self.counts = {"jacobians": 0, "krylov_iterations": 0}
 
         prefix = f"lcfilm_{id(self)}_"
         options = PETSc.Options()
@@ -93,6 +118,16 @@ class NewtonSolver:
         if defaults["pc_factor_mat_solver_type"] == "mumps":
             defaults["mat_mumps_icntl_14"] = 80  # workspace headroom for large 3D factorisations
             defaults["mat_mumps_icntl_24"] = 1  # detect null pivots instead of failing
+        if self.krylov:
+            # GMRES to 1e-7: Newton then converges as with the direct solve. Measured on the first 20 ms of the
+            # triangle on the plate (1 rank, a shared machine): direct 49 steps, 492 Newton iterations, 372 s;
+            # GMRES to 1e-3 101 steps, 1038 iterations, 304 s (the inexact Newton takes more iterations, and the
+            # step controller smaller steps); 1e-5 66, 684, 249 s; 1e-7 54, 531, 243 s. One that does not get
+            # there in 60 iterations still gives Newton a direction, and a refresh. Each GMRES iteration is a
+            # residual: SNES's count of them must allow a full GMRES per Newton iteration.
+            defaults.update({"snes_mf_operator": "", "ksp_type": "gmres", "ksp_rtol": 1e-7, "ksp_max_it": 60,
+                             "ksp_gmres_restart": 60, "snes_max_linear_solve_fail": settings.max_iterations,
+                             "snes_max_funcs": 70 * settings.max_iterations + 10})
         defaults.update(dict(settings.petsc_options))
         defaults.update(extra_options or {})
         for key, value in defaults.items():
@@ -108,6 +143,8 @@ class NewtonSolver:
         snes.getKSP().setFromOptions()
         snes.getKSP().getPC().setFromOptions()
         self.snes = snes
+        if self.krylov:
+            snes.setMonitor(self._watch_krylov)
 
     # ------------------------------------------------------------------ callbacks
     def _to_function(self, x: PETSc.Vec) -> None:
@@ -135,7 +172,30 @@ class NewtonSolver:
         _compat.set_bc(work, self.problem.bcs, x, scale)
         return work.norm(PETSc.NormType.NORM_INFINITY)
 
+    def refresh_preconditioner(self) -> None:
+        """Newton–Krylov: assemble and factorise the preconditioner at the next Newton iteration."""
+        self._refresh = True
+
+    def _watch_krylov(self, snes, iteration: int, norm: float) -> None:
+        """After each Newton iteration: refresh the preconditioner if GMRES needed many iterations or failed."""
+        if iteration == 0:
+            return
+        ksp = snes.getKSP()
+        used = ksp.getIterationNumber()
+        self.counts["krylov_iterations"] += used
+        if used > KRYLOV_REFRESH or ksp.getConvergedReason() < 0:
+            self.refresh_preconditioner()
+
     def _assemble_jacobian(self, snes, x: PETSc.Vec, A: PETSc.Mat, P: PETSc.Mat) -> None:
+        if self.krylov and not self._refresh:
+            # The matrix-free operator moves to x; P and its factorisation are kept. The mixed predictor's
+            # previous iterate follows along, for when P is next assembled.
+            x.copy(self.x_last)
+            self._first_jacobian = False
+            A.assemble()
+            return
+        self._refresh = False
+        self.counts["jacobians"] += 1
         tick = time.perf_counter()
         self._to_function(x)
         problem = self.problem
@@ -175,6 +235,8 @@ class NewtonSolver:
         self.timings["newton"] += time.perf_counter() - tick
         reason = self.snes.getConvergedReason()
         iterations = self.snes.getIterationNumber()
+        if reason <= 0:
+            self.refresh_preconditioner()  # the step is retried smaller: not on the LU that may be why it failed
         norm = self.snes.getFunctionNorm()
         self._to_function(self.x)
         if self.mixed:
@@ -195,7 +257,8 @@ class NewtonSolver:
         comm = self.problem.comm
         t = {k: comm.allreduce(v, op=MPI.MAX) for k, v in self.timings.items()}
         return {"residual_assembly_s": t["residual"], "jacobian_assembly_s": t["jacobian"],
-                "linear_solves_s": max(t["newton"] - t["residual"] - t["jacobian"], 0.0)}
+                "linear_solves_s": max(t["newton"] - t["residual"] - t["jacobian"], 0.0), **self.counts,
+                "newton": "krylov" if self.krylov else "direct"}
 
     def destroy(self) -> None:
         self.snes.destroy()

@@ -18,7 +18,7 @@ from conftest import lcfilm_command, mpirun, run_cli
 from lcfilm.api import solve
 from lcfilm.checkpoint import CheckpointError
 from lcfilm.physics.inertia import alpha_parameters
-from lcfilm.scene import Scene, SceneError, Temperature, scene_from_dict
+from lcfilm.scene import Scene, SceneError, Solver, Temperature, scene_from_dict
 from lcfilm.scene_loads import Contact, Dynamics
 
 L, H, E, RHO = 10.0, 0.05, 1000.0, 1.2e-9
@@ -134,6 +134,25 @@ def test_dropped_strip_never_passes_through_the_plate_nor_gains_energy():
     assert total.max() <= total[0] + 1e-9 * weight * gap
     assert total[-1] < total[0] - 0.01 * weight * gap  # the impact lost energy (numerically: its restitution < 1)
     assert result.dynamics["energy_growth"] < 1e-8  # round-off
+
+
+def test_newton_krylov_steps_give_the_direct_answer():
+    """Time steps on Newton–Krylov (the default for larger models) and on a new LU at every Newton iteration:
+    the dropped strip through its impact, on the same fixed steps, to what Newton's tolerances leave; the
+    Krylov run factorises fewer Jacobians than it takes Newton iterations (the LU is reused)."""
+    text = RESUMED.replace("end_time = 0.04", "end_time = 0.016")
+    krylov = solve(_scene(text + '[solver]\nnewton = "krylov"\n'))
+    direct = solve(_scene(text))  # auto: 296 DOFs, direct
+    assert (krylov.time_split["newton"], direct.time_split["newton"]) == ("krylov", "direct")
+    assert krylov.completed and direct.completed, (krylov.message, direct.message)
+    assert [s["time"] for s in krylov.steps] == pytest.approx([s["time"] for s in direct.steps], abs=1e-15)
+    assert min(s["contact_force"] for s in krylov.steps[-10:]) > 0  # it has hit the plate
+    for a, b in zip(krylov.steps, direct.steps):
+        assert np.allclose(a["tip"], b["tip"], rtol=0, atol=1e-7 * H)
+    newton = sum(s["newton_iterations"] for s in krylov.steps)
+    assert direct.time_split["jacobians"] == sum(s["newton_iterations"] for s in direct.steps)
+    assert krylov.time_split["jacobians"] < 0.5 * newton
+    assert krylov.time_split["krylov_iterations"] > newton and direct.time_split["krylov_iterations"] == 0
 
 
 def test_generalized_alpha_parameters():
@@ -264,8 +283,16 @@ def test_killed_run_resumes_to_the_same_answer(ranks, write_scene, tmp_path):
         assert x["time"] == pytest.approx(y["time"], rel=0, abs=1e-12)
         assert np.allclose(x["tip"], y["tip"], rtol=0, atol=tolerance)
         assert np.allclose(x["markers"], y["markers"], rtol=0, atol=tolerance)
-    if ranks == 1:  # the whole history, character for character
-        assert (full / "history.csv").read_text() == (part / "history.csv").read_text()
+    if ranks == 1:  # the whole history: every column to 1e-9, or to 1e-10 of its scale where it is round-off
+        # about zero (the strip's elastic energy, 1e-19 J of 3e-6 J swinging: Newton–Krylov's last iterates on a
+        # refreshed LU differ from the uninterrupted run's in the last bits); energies share one scale
+        header = (full / "history.csv").read_text().splitlines()[0].split(",")
+        a_rows, b_rows = (np.loadtxt(d / "history.csv", delimiter=",", skiprows=1) for d in (full, part))
+        assert a_rows.shape == b_rows.shape
+        scale = np.abs(a_rows).max(axis=0)
+        energies = [i for i, name in enumerate(header) if name.endswith("_energy")]
+        scale[energies] = scale[energies].max()
+        assert np.all(np.abs(a_rows - b_rows) <= 1e-9 * np.abs(a_rows) + 1e-10 * scale)
     if ranks == 2:  # the same answers as the serial run, to what Newton's tolerances leave (as above: the
         # serial and 2-rank runs' Newton iteration counts differ at a few steps, 1 against 2 or 2 against 3)
         serial = solve(_scene(RESUMED)).final
@@ -299,5 +326,9 @@ def test_dynamic_sections_are_checked():
         Temperature(kind="table", time=(0.0, 0.0), value=(20.0, 30.0))
     with pytest.raises(SceneError, match="temperature.start"):
         _scene(VIBRATING.replace('kind = "table"', 'kind = "table"\nstart = 20.0'))
+    with pytest.raises(SceneError, match="solver.newton"):
+        _scene(DROPPED.format(end_time=0.01) + '[solver]\nnewton = "gmres"\n')
+    with pytest.raises(SceneError, match="solver.newton"):  # static solves stay on the assembled Jacobian
+        Scene(solver=Solver(newton="krylov"))
     with pytest.raises(SceneError, match="dynamics.damping.viscous"):
         _scene(DROPPED.format(end_time=0.01) + "[dynamics.damping]\nviscous = 1.0\n")
