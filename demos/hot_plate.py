@@ -19,8 +19,9 @@
 #   the air gap under it, and with the air (which gives heating and cooling a
 #   lag).
 #
-# Two controls go with the triangle: a plate below 70 °C (65 °C) and the
-# film turned over (planar side on the plate). The seed observed the
+# Two controls go with the triangle, both with the heat exchange (the model
+# under which the triangle rocks): a plate below 70 °C (65 °C) and the film
+# turned over (planar side on the plate). The seed observed the
 # triangle and the parallelogram rocking (forward tip speed 7.2 cm/s ± 17 %),
 # the square and the rectangle toppling and lying nearly flat, and the
 # controls doing nothing.
@@ -32,12 +33,14 @@
 # - read the classification of the motion from the result (`summary.json`'s
 #   `motion`: cycles, forward tip speed, final state, and why),
 # - plot the tracked tip's height against time, as the seed's Figs. 4.3 and
-#   4.5 do, and tabulate the outcomes.
+#   4.5 do, and tabulate the outcomes,
+# - render two runs side by side at the same instants (`lcfilm.pictures`).
 #
 # Its run length is `LCFILM_HOT_PLATE_END` seconds of film time (default
-# 0.03 s, the curl-up only: about 30 min per case on one core at fast, the
-# parallelogram, not mirror-symmetric, twice that; rocking needs about 1 s,
-# see docs/hot_plate.md for what the runs cost and what they show).
+# 0.25 s: four rocking cycles of the heat-exchange triangle. At fast on one
+# core a case takes 5–30 min, the square and the parallelogram the longest;
+# docs/hot_plate.md has each case's cost and outcome). `LCFILM_HOT_PLATE_CASES`
+# picks cases by name (comma-separated, e.g. `triangle_heat-exchange`).
 # `LCFILM_FAST=1` runs the triangle with the heat exchange alone, for 3 ms
 # (the test suite does).
 
@@ -53,10 +56,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 from mpi4py import MPI  # noqa: E402
 
 import lcfilm  # noqa: E402
+import lcfilm.pictures  # noqa: E402
 from lcfilm.scene import Temperature  # noqa: E402
 
 FAST = os.environ.get("LCFILM_FAST", "") not in ("", "0")
-END = 3e-3 if FAST else float(os.environ.get("LCFILM_HOT_PLATE_END", "0.03"))
+END = 3e-3 if FAST else float(os.environ.get("LCFILM_HOT_PLATE_END", "0.25"))
 HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path("demos").resolve()
 output = Path("output")
 rank0 = MPI.COMM_WORLD.rank == 0
@@ -85,7 +89,7 @@ def scene_for(shape: str, model: str = "hot-plate", control: str = "") -> lcfilm
     vertices = SHAPES[shape]
     scene = replace(triangle, name=f"{shape}, {model}{', ' + control if control else ''}",
                     geometry=replace(triangle.geometry, vertices=vertices),
-                    output=replace(triangle.output, markers=vertices, vtk=False),
+                    output=replace(triangle.output, markers=vertices, every=5),
                     dynamics=replace(triangle.dynamics, end_time=END))
     if model == "heat-exchange":
         scene = replace(scene, temperature=HEAT_EXCHANGE)
@@ -97,9 +101,15 @@ def scene_for(shape: str, model: str = "hot-plate", control: str = "") -> lcfilm
     return scene
 
 
+def label_of(case: tuple[str, str, str]) -> str:
+    return "_".join(w for w in case if w).replace(" ", "-").replace("°", "")
+
+
 CASES = [("triangle", "heat-exchange", "")] if FAST else (
     [(shape, model, "") for shape in SHAPES for model in ("hot-plate", "heat-exchange")]
-    + [("triangle", "hot-plate", "plate at 65 °C"), ("triangle", "hot-plate", "planar side down")])
+    + [("triangle", "heat-exchange", "plate at 65 °C"), ("triangle", "heat-exchange", "planar side down")])
+if os.environ.get("LCFILM_HOT_PLATE_CASES"):
+    CASES = [c for c in CASES if label_of(c) in os.environ["LCFILM_HOT_PLATE_CASES"].split(",")]
 # -
 
 # ## Run every case
@@ -113,8 +123,7 @@ CASES = [("triangle", "heat-exchange", "")] if FAST else (
 results = {}
 for case in CASES:
     scene = scene_for(*case)
-    label = "_".join(("hot_plate",) + tuple(w for w in case if w)).replace(" ", "-").replace("°", "")
-    results[case] = r = lcfilm.solve(scene, out=output / label)
+    results[case] = r = lcfilm.solve(scene, out=output / f"hot_plate_{label_of(case)}")
     if r.motion is None:  # fewer than two states: nothing to classify
         r.motion = {"classification": f"none ({r.status}: {r.message})", "reason": r.message, "cycles": 0,
                     "forward_tip_speed_mm_s": None, "lift_max_mm": 0.0, "duration_s": 0.0, "tracked_point": 0}
@@ -166,3 +175,24 @@ if FAST and rank0:
     assert r.motion["lift_max_mm"] > 10 * 0.02, r.motion
     assert any(0.0 < s["contact_area"] < 0.5 * triangle.geometry.area() for s in r.steps[1:]), \
         "the contact region should shrink below half the film"
+
+# ## The triangle against the square
+#
+# Both heat-exchange runs rendered at the same instants, coloured by
+# temperature (the plate's heat reaches the film where it touches).
+
+pair = [("triangle", "heat-exchange", ""), ("square", "heat-exchange", "")]
+if rank0 and all(case in results for case in pair):
+    instants = [0.0, 0.035, 0.1, END]
+    fig, axes = plt.subplots(2, len(instants), figsize=(3.2 * len(instants), 5.2), squeeze=False)
+    for row, case in enumerate(pair):
+        directory = output / f"hot_plate_{label_of(case)}"
+        paths = lcfilm.pictures.render(directory, wanted=instants, field="temperature", size=(900, 700))
+        for ax, path in zip(axes[row], paths):
+            ax.imshow(plt.imread(path))
+        for ax in axes[row]:
+            ax.set_axis_off()
+        axes[row, 0].set_title(case[0], loc="left", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(output / "hot_plate_triangle_vs_square.png", dpi=110)
+    print(f"wrote {output / 'hot_plate_triangle_vs_square.png'}")

@@ -9,7 +9,8 @@ else the centerline's tip), with thresholds that are stated in the result:
   hysteresis, so that chatter and round-off are not counted); the tracked point is the one whose height
   varies most;
 - a *rocking cycle* is a fall followed by a rise; the rise that first lifts the point off a flat start
-  is the curl-up, not a cycle;
+  is the curl-up, not a cycle; the height changes between turning points are reported (``swings_mm``),
+  so that a rocking that dies out shows as shrinking swings;
 - the *forward speed* of a rise is the length of the point's 3D path from 10 % to 90 % of its height
   change divided by the time it took (a rise time: lying still at either end is not motion);
 - at the end the film is *at rest* when no tracked point moved faster than ``rest_speed`` between
@@ -158,6 +159,9 @@ def classify(times, points, plane: float, thickness: float, criteria: MotionCrit
         "final_heights_mm": heights[-1].tolist(),
         "final_speed_mm_s": final_speed,
         "turning_points_s": [float(t[i]) for i in turns],
+        # The tracked point's height change between turning points: + a rise, − a fall. Shrinking swings are a
+        # rocking that dies out.
+        "swings_mm": [float(h[b] - h[a]) for a, b in moves],
         "duration_s": float(t[-1] - t[0]),
         "criteria": {"swing_mm": criteria.swing, "flat_mm": criteria.flat, "rest_speed_mm_s": criteria.rest_speed,
                      "rest_window": criteria.rest_window},

@@ -45,6 +45,8 @@ def test_rocking_counts_cycles_and_the_forward_speed():
     last = 3.2 / ((np.arccos(1.0 - 3.6 / 4.0) - np.arccos(1.0 - 0.4 / 4.0)) / (2.0 * np.pi) * period)
     assert motion["forward_tip_speed_mm_s"] == pytest.approx((2 * full + last) / 3, rel=2e-3)
     assert motion["lift_max_mm"] == pytest.approx(8.0, rel=1e-6)
+    # Turning points every half period: the curl-up, three falls and rises of 8 mm, the last rise cut at 4 mm.
+    assert motion["swings_mm"] == pytest.approx([8.0, -8.0, 8.0, -8.0, 8.0, -8.0, 4.0], abs=1e-4)
 
 
 def test_a_curved_path_counts_its_length():
