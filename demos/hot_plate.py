@@ -135,14 +135,15 @@ for case in CASES:
 
 if rank0:
     print("| shape | temperature | control | motion | cycles | forward tip speed mm/s | lift mm | film time s | "
-          "wall s |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "wall s | swings mm |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for (shape, model, control), r in results.items():
         m = r.motion
         speed = m["forward_tip_speed_mm_s"]
+        swings = " ".join(f"{w:+.1f}" for w in m.get("swings_mm", []))
         print(f"| {shape} | {model} | {control or '—'} | {m['classification']} | {m['cycles']} | "
               f"{'—' if speed is None else f'{speed:.1f}'} | {m['lift_max_mm']:.3f} | {m['duration_s']:.4g} | "
-              f"{r.wall_time_s:.0f} |")
+              f"{r.wall_time_s:.0f} | {swings} |")
 
 # ## Tip heights against time
 #

@@ -294,8 +294,12 @@ def _penetration_warning(result: Result) -> None:
     """Say so when the penalty let the film sink into the plate beyond its bound."""
     worst = max((r.get("penetration_ratio", 0.0) for r in result.steps), default=0.0)
     if worst > PENETRATION_BOUND:
+        # Measured on the hot-plate films: the deepest nodes are corners a film stands on, outside the contact
+        # facets' quadrature points (the turned-over triangle's apex tip 1.1 h down, its contact force its weight).
         message = (f"the film penetrates the plate by up to {worst:.3g} of its thickness (bound "
-                   f"{PENETRATION_BOUND:g}): raise contact.penalty")
+                   f"{PENETRATION_BOUND:g}): where it stands on a corner or a small patch the contact is "
+                   "under-resolved (the contact holds at the facets' quadrature points, not at their corners); a "
+                   "higher fidelity or a stiffer contact.penalty is what to try")
         result.warnings.append(message)
         logger.warning("warning: %s", message)
 
