@@ -6,8 +6,8 @@ rotation steps the mixed Jacobian makes possible). The linear solver is a
 direct LU (MUMPS when PETSc has it): Krylov methods with algebraic
 multigrid diverged on these thin, high-aspect-ratio degree-2 meshes.
 
-Time steps (``solver.newton = "krylov"``, the default with [dynamics]) use
-Newton–Krylov instead: GMRES on finite-difference products of the exact
+Time steps of larger models (``solver.newton = "krylov"``, the default from
+``KRYLOV_MIN_DOFS`` DOFs on) use Newton–Krylov instead: GMRES on finite-difference products of the exact
 Jacobian (``snes_mf_operator``: one residual each), preconditioned by the
 LU of the assembled Jacobian, which is kept while GMRES converges in at
 most ``KRYLOV_REFRESH`` iterations and refreshed at the next Newton
