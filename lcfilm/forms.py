@@ -194,8 +194,11 @@ class FilmProblem:
         self.penetration = PenetrationGauge(contact[0], self.kin, scene.geometry.thickness) if contact else None
 
     def _surface_measure(self) -> ufl.Measure:
-        """ds over the film's own surface: every boundary facet but the half model's mirror plane."""
+        """ds over the film's own surface: every boundary facet but the half model's mirror plane (the contact's
+        measure: on Gauss–Lobatto points, the facets' corners among them, with ``contact.points = "lobatto"``)."""
         metadata = {"quadrature_degree": self.disc.quadrature_degree}
+        if self.scene.contact is not None and self.scene.contact.points == "lobatto":
+            metadata["quadrature_rule"] = "GLL"
         if self.disc.model != "half":
             return ufl.Measure("ds", domain=self.mesh, metadata=metadata)
         fdim = self.mesh.topology.dim - 1

@@ -113,8 +113,10 @@ def test_cantilever_sags_by_q_l4_over_8_ei():
     assert result.final["energy"] == pytest.approx(-0.5 * result.final["gravity_energy"], rel=0.01)
 
 
-def test_film_lying_on_the_plate_carries_its_weight(tmp_path):
-    scene = _scene(LYING_DISK)
+@pytest.mark.parametrize("points", ["gauss", "lobatto"])
+def test_film_lying_on_the_plate_carries_its_weight(points, tmp_path):
+    scene = _scene(LYING_DISK.replace("plane = 0.0", f'plane = 0.0\npoints = "{points}"'))
+    assert scene.contact.points == points
     result = solve(scene, out=tmp_path / "out")
     assert result.completed, result.message
     final = result.final
@@ -189,6 +191,8 @@ def test_load_sections_are_checked():
         Contact(friction=0.3, slip_speed=0.0)
     with pytest.raises(SceneError, match="contact.penalty"):
         Contact(penalty="stiff")
+    with pytest.raises(SceneError, match="contact.points"):
+        Contact(points="vertex")
     with pytest.raises(SceneError, match=r"gravity.g\[2\]"):
         Gravity(g=(0.0, 0.0, float("nan")))
     with pytest.raises(SceneError, match="gravity.g"):
