@@ -298,8 +298,9 @@ def _penetration_warning(result: Result) -> None:
         # facets' quadrature points (the turned-over triangle's apex tip 1.1 h down, its contact force its weight).
         message = (f"the film penetrates the plate by up to {worst:.3g} of its thickness (bound "
                    f"{PENETRATION_BOUND:g}): where it stands on a corner or a small patch the contact is "
-                   "under-resolved (the contact holds at the facets' quadrature points, not at their corners); a "
-                   "higher fidelity or a stiffer contact.penalty is what to try")
+                   "under-resolved (the contact holds at the facets' quadrature points, not at their corners): "
+                   "contact.points = 'lobatto' holds the corners too; a higher fidelity or a stiffer "
+                   "contact.penalty are the other things to try")
         result.warnings.append(message)
         logger.warning("warning: %s", message)
 
