@@ -147,8 +147,11 @@ def test_newton_krylov_steps_give_the_direct_answer():
     assert krylov.completed and direct.completed, (krylov.message, direct.message)
     assert [s["time"] for s in krylov.steps] == pytest.approx([s["time"] for s in direct.steps], abs=1e-15)
     assert min(s["contact_force"] for s in krylov.steps[-10:]) > 0  # it has hit the plate
+    # Newton stops on either solver once its update is below stol (1e-9 of the displacement), so over 81 steps
+    # through an impact the two trajectories differ by what their last iterates leave: measured 6e-12 mm
+    # (PETSc 3.18) and 8.6e-9 mm (PETSc 3.22), against a fall of 0.5 mm. Held to 1e-6 of the thickness.
     for a, b in zip(krylov.steps, direct.steps):
-        assert np.allclose(a["tip"], b["tip"], rtol=0, atol=1e-7 * H)
+        assert np.allclose(a["tip"], b["tip"], rtol=0, atol=1e-6 * H)
     newton = sum(s["newton_iterations"] for s in krylov.steps)
     assert direct.time_split["jacobians"] == sum(s["newton_iterations"] for s in direct.steps)
     assert krylov.time_split["jacobians"] < 0.5 * newton
