@@ -184,6 +184,7 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
             logger.warning("the film passes through itself at T = %.4g °C: the model has no self-contact, so "
                            "the shape beyond this point is not physical", problem.temperature)
         result.wall_time_s = time.perf_counter() - tick
+        checkpointed = scene.dynamics is not None and outcome is not None and index % scene.output.checkpoint_every == 0
         if writer is not None:
             writer.write_history(result.steps[-1])
             if index % scene.output.every == 0 or outcome is None:
@@ -191,9 +192,9 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
                 writer.write_fields(problem.temperature, _frame_label(problem))
             result.message = f"running: reached {_where(problem)}"
             writer.write_summary(result.summary())
-            if scene.dynamics is not None and outcome is not None and index % scene.output.checkpoint_every == 0:
+            if checkpointed:
                 checkpoint.write(Path(out), comm, stepper.state(), result.steps, index, scene)
-        if scene.dynamics is not None and outcome is not None and index % scene.output.checkpoint_every == 0:
+        if checkpointed:
             # A run resumed from here starts on a new preconditioner: so does this one, and the two take the
             # same Newton path (with or without a results directory).
             solver.refresh_preconditioner()
