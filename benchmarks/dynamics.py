@@ -75,7 +75,8 @@ def run_one(case: str, fidelity: str, end_time: str, newton: str) -> dict:
            "wall_per_simulated_s": wall / simulated if simulated > 0 else float("nan"), "wall_s": wall,
            "peak_mb": peak_memory_mb(), "assembly_s": split.get("residual_assembly_s", 0.0)
            + split.get("jacobian_assembly_s", 0.0), "linear_s": split.get("linear_solves_s", 0.0),
-           "energy_growth": (result.dynamics or {}).get("energy_growth")}
+           "energy_growth": (result.dynamics or {}).get("energy_growth"),
+           "largest_step_error_mm": (result.dynamics or {}).get("largest_step_error_mm")}
     if case == "cantilever":
         t = np.array([s["time"] for s in result.steps])
         z = np.array([s["tip"][2] for s in result.steps])
@@ -135,7 +136,8 @@ def write_table(rows: list[dict], out: Path, ranks: int) -> None:
             check = (f"period {100 * r['period_error']:+.2f} % vs Euler–Bernoulli, energy drift "
                      f"{r['energy_drift']:.1e} of the kinetic energy")
         else:
-            check = f"contact force / weight {r['contact_force_over_weight']:.4f}, tips lifted {r['lifted_tips_mm']} mm"
+            check = (f"contact force / weight {r['contact_force_over_weight']:.4f}, tips lifted "
+                     f"{r['lifted_tips_mm']} mm, largest step error estimate {r['largest_step_error_mm']:.3g} mm")
         lines.append(f"| {r['case']} | {r['fidelity']} | {r['newton']} | {r['model']} | {r['dofs']} | {r['steps']} | "
                      f"{r['newton_per_step']:.2f} | {r['lus']} | {r['s_per_step']:.3f} | {r['simulated_s']:.4g} | "
                      f"{r['wall_per_simulated_s']:.4g} | {r['assembly_s']:.1f} | {r['linear_s']:.1f} | "

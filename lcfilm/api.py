@@ -230,6 +230,7 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
         _penetration_warning(result)
         if problem.inertia is not None and len(result.steps) > 1:
             _energy_warning(result)
+            _step_error_warning(result, stepper)
         try:  # never in the way of the run's own outcome (or of Ctrl-C)
             result.motion = describe_motion(scene, result.steps, finished=result.status == "completed")
         except Exception as error:  # noqa: BLE001
@@ -312,6 +313,18 @@ def _energy_warning(result: Result) -> None:
     if growth > ENERGY_GROWTH_BOUND:
         message = (f"the total energy grew by {growth:.3g} of the run's largest energy while the temperature held "
                    f"still (bound {ENERGY_GROWTH_BOUND:g}): take dynamics.rho_infinity = 1 or smaller steps")
+        result.warnings.append(message)
+        logger.warning("warning: %s", message)
+
+
+def _step_error_warning(result: Result, stepper: TimeStepper) -> None:
+    record = stepper.error_record()
+    result.dynamics.update(record)
+    if (not record["adaptive_steps"] and stepper.error_counts
+            and record["largest_step_error_mm"] > record["step_error_tolerance_mm"]):
+        message = (f"the fixed time steps left a local error estimate of up to {record['largest_step_error_mm']:.3g} "
+                   f"mm, above dynamics.step_error × √area = {record['step_error_tolerance_mm']:.3g} mm: the motion is "
+                   "not resolved in time; take smaller steps, or let them adapt (dynamics.max_step > time_step)")
         result.warnings.append(message)
         logger.warning("warning: %s", message)
 

@@ -60,7 +60,8 @@ def write(directory: Path, comm: MPI.Comm, state: dict, records: list[dict], ind
     comm.barrier()  # every rank's arrays are on disk before the index points at them
     if comm.rank == 0:
         meta = {"index": index, "ranks": comm.size, "time": state["time"], "time_step": state["step"],
-                "scene": scene_fingerprint(scene), "steps": records}
+                "largest_step_error": state.get("largest_step_error", 0.0), "scene": scene_fingerprint(scene),
+                "steps": records}
         write_json_atomic(folder / "checkpoint.json", meta)
         for old in folder.glob("state-*.npz"):
             if not old.name.startswith(f"state-{index:06d}-"):
@@ -83,4 +84,5 @@ def read(directory: Path, comm: MPI.Comm, scene) -> tuple[dict, list[dict]]:
     with np.load(folder / f"state-{meta['index']:06d}-rank{comm.rank}.npz") as data:
         state = {k: data[k].copy() for k in ARRAYS + OPTIONAL if k in data}
     state["time"], state["step"] = meta["time"], meta["time_step"]
+    state["largest_step_error"] = meta.get("largest_step_error", 0.0)
     return state, meta["steps"]

@@ -1,4 +1,4 @@
-"""The ``lcfilm`` command: run, check, validate, render, plot.
+"""The ``lcfilm`` command: run, check, validate, render, plot, classify.
 
 Exit codes: 0 success, 1 a solve or validation that failed, 2 invalid input.
 Only rank 0 prints; no traceback unless ``--debug``.
@@ -140,6 +140,36 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def cmd_classify(args) -> int:
+    """The motion of a dynamic run on a plate, from the steps its summary.json holds: a finished run's (what
+    its summary says), or one still running, stopped or killed, as far as it got (no final state then)."""
+    from .motion import describe_motion
+
+    results = Path(args.results)
+    try:
+        made = json.loads((results / RUN_FILE).read_text())
+        summary = json.loads((results / "summary.json").read_text())
+    except FileNotFoundError as error:
+        raise SceneError("results", f"{results} holds no {Path(error.filename).name}: not a results directory of "
+                         "lcfilm run") from None
+    scene = _load(made["scene"], made["fidelity"])
+    steps = summary.get("steps") or []
+    motion = describe_motion(scene, steps, finished=summary.get("status") == "completed")
+    if motion is None:
+        raise SceneError("results", f"{results}: not a dynamic run on a plate with two recorded states, nothing "
+                         "to classify")
+    if args.json:
+        say(json.dumps(motion, indent=1))
+        return 0
+    speed = motion["forward_tip_speed_mm_s"]
+    say(f"{summary.get('name', results.name)} ({summary.get('status')}, t = {steps[-1]['time']:.4g} s, "
+        f"{len(steps) - 1} steps): {motion['classification']} ({motion['reason']})")
+    say(f"  {motion['cycles']} cycle(s); lift {motion['lift_max_mm']:.3g} mm; forward tip speed "
+        + ("—" if speed is None else f"{speed:.3g} mm/s") + "; swings (mm) "
+        + " ".join(f"{w:+.2f}" for w in motion["swings_mm"]))
+    return 0
+
+
 def _picture_item(text: str):
     if text in ("first", "last", "all"):
         return text
@@ -226,6 +256,12 @@ def build_parser() -> argparse.ArgumentParser:
                           "the tip, markers, energies and contact force against time from history.csv")
     plot.add_argument("results", help="results directory")
     plot.set_defaults(func=cmd_plot)
+
+    classify = sub.add_parser("classify", help="the motion of a dynamic run on a plate (rocking, toppled, ...) from "
+                              "its recorded steps: finished, still running, or stopped")
+    classify.add_argument("results", help="results directory")
+    classify.add_argument("--json", action="store_true", help="the whole classification as JSON")
+    classify.set_defaults(func=cmd_classify)
 
     check = sub.add_parser("check", help="validate a scene; print it resolved and the model size")
     check.add_argument("scene")

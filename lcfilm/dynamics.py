@@ -7,6 +7,19 @@ iterations than the target grows the next one (up to ``dynamics.max_step``), one
 back and retried at half the size, and below ``dynamics.min_step`` the run stops with a message and
 keeps everything up to the last converged step. Steps land exactly on ``end_time``.
 
+Adaptive steps are also held to an accuracy: each step's local error is estimated as
+e = |β − 1/6| Δt² max|a_{n+1} − a_n| (Zienkiewicz & Xie 1991: the leading term of the Newmark family's
+truncation error, in mm, at the worst node), and the next step is sized for e = ``dynamics.step_error`` ×
+√area, with Δt ∝ e^{1/3}. The Newton-count controller alone let the triangle on the plate take 2 ms steps
+through its fast flip (estimates 0.2–0.6 mm a step), and its apex then ran up to 0.8 mm (6 %) from a run at
+0.25 ms within 40 ms. A step is not rejected for its estimate (its Newton solve is spent): the next one is
+shortened. Fixed steps (``max_step = time_step``) are the user's choice: the largest estimate is reported,
+and a run whose steps exceed the tolerance says so. The estimate needs ρ∞ < 1: without numerical
+dissipation the modes no step resolves (membrane and through-thickness vibrations, which a sudden
+eigenstrain or an impact excites) never die out and their accelerations dominate it (measured: a
+cantilever's steps collapsed by orders of magnitude under a 0.1 K step), so with ρ∞ = 1 it is only
+reported.
+
 Why not PETSc's TS ``alpha2``: the step's state, its roll-back, the restart checkpoint (u, v, a, t, Δt)
 and the per-step refresh of temperatures and contact all sit in this loop, and the mixed Newton's base
 state needs the step's start, which TS's I2Jacobian callback does not see; the algebra is the same
@@ -22,11 +35,12 @@ from collections.abc import Callable
 import dolfinx.fem
 import dolfinx.fem.petsc
 import numpy as np
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from . import _compat
 from .checkpoint import CheckpointError
-from .continuation import CUT_BACK, ContinuationResult, StepOutcome, _finite, adapt
+from .continuation import CUT_BACK, GROWTH, ContinuationResult, StepOutcome, _finite, adapt
 from .forms import FilmProblem
 from .solver import NewtonSolver, direct_solver_package
 
@@ -44,6 +58,12 @@ class TimeStepper:
         self.settings = problem.scene.dynamics
         self.time = 0.0
         self.step = self.settings.time_step
+        # The local error a step may leave (mm), and the largest estimate so far; the estimate counts where the
+        # unresolved modes are damped (ρ∞ < 1).
+        self.error_tolerance = self.settings.step_error * problem.scene.geometry.area() ** 0.5
+        self.largest_error = 0.0
+        self.error_counts = self.settings.rho_infinity < 1.0
+        self.adaptive = self.settings.largest_step > self.settings.time_step
 
     # ------------------------------------------------------------------ state
     def initial_acceleration(self) -> None:
@@ -73,7 +93,7 @@ class TimeStepper:
         """What a restart needs (this rank's arrays)."""
         i = self.inertia
         state = {"u": self.problem.u.x.array.copy(), "v": i.v_n.x.array.copy(), "a": i.a_n.x.array.copy(),
-                 "time": self.time, "step": self.step}
+                 "time": self.time, "step": self.step, "largest_step_error": self.largest_error}
         if self.problem.heat is not None:
             state["heat"] = self.problem.heat.values.copy()
         if self.problem.contact_region is not None:
@@ -92,6 +112,7 @@ class TimeStepper:
         i.u_n.x.array[:] = self.problem.u.x.array
         i.u_n.x.scatter_forward()
         self.time, self.step = float(state["time"]), float(state["step"])
+        self.largest_error = float(state.get("largest_step_error", 0.0))
         if self.problem.heat is not None:
             heat = state.get("heat")
             if heat is None or len(heat) != len(self.problem.heat.values):
@@ -104,6 +125,30 @@ class TimeStepper:
     def _set_time(self, t: float) -> None:
         self.problem.time = t
         self.problem.set_temperature(self.problem.temperature_at(t))
+
+    # ------------------------------------------------------------------ step control
+    def _local_error(self, a_new: np.ndarray, a_old: np.ndarray, dt: float, beta: float) -> float:
+        """|β − 1/6| Δt² max|a_{n+1} − a_n| (mm), all ranks; recorded as the largest so far."""
+        local = float(np.abs(a_new - a_old).max()) if len(a_new) else 0.0
+        error = abs(beta - 1.0 / 6.0) * dt**2 * self.problem.comm.allreduce(local, op=MPI.MAX)
+        self.largest_error = max(self.largest_error, error)
+        return error
+
+    def _next_step(self, dt: float, iterations: int, target: int, error: float) -> float:
+        """The Newton-count controller's step, shortened where the last step's error estimate asks for it
+        (adaptive steps, ρ∞ < 1): Δt (tolerance / e)^{1/3} × 0.9, by a factor of at most 4 a step."""
+        settings = self.settings
+        planned = dt if dt == self.step else self.step  # a step cut short to land on end_time does not count
+        step = adapt(planned, iterations, target, settings.smallest_step, settings.largest_step)
+        if self.adaptive and self.error_counts and error > 0.0:
+            factor = min(GROWTH, max(0.25, 0.9 * (self.error_tolerance / error) ** (1.0 / 3.0)))
+            step = min(step, max(settings.smallest_step, dt * factor))
+        return step
+
+    def error_record(self) -> dict:
+        """The summary's account of the time steps' accuracy."""
+        return {"step_error_tolerance_mm": self.error_tolerance, "largest_step_error_mm": self.largest_error,
+                "adaptive_steps": self.adaptive, "step_error_controlled": self.adaptive and self.error_counts}
 
     # ------------------------------------------------------------------ loop
     def run(self, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:
@@ -139,6 +184,7 @@ class TimeStepper:
                 u_new = (w - af * u_n.x.array) / (1.0 - af)
                 a_new = ((u_new - u_n.x.array - dt * v_n.x.array) / (beta * dt**2)
                          - (1.0 - 2.0 * beta) / (2.0 * beta) * a_n.x.array)
+                error = self._local_error(a_new, a_n.x.array, dt, beta)
                 v_n.x.array[:] = v_n.x.array + dt * ((1.0 - gamma) * a_n.x.array + gamma * a_new)
                 a_n.x.array[:] = a_new
                 u.x.array[:] = u_new
@@ -153,8 +199,7 @@ class TimeStepper:
                                       step=dt, wall_time_s=elapsed, time=self.time)
                 result.steps.append(outcome)
                 # Adapted before the step is reported: a checkpoint written there holds the next step size.
-                self.step = adapt(dt if dt == self.step else self.step, report.iterations, target_iterations,
-                                  settings.smallest_step, settings.largest_step)
+                self.step = self._next_step(dt, report.iterations, target_iterations, error)
                 if on_step is not None:
                     on_step(outcome)
                 continue

@@ -38,7 +38,6 @@ from .kinematics import (
 from .material import eigenstrain, material_values, plane_stress_completion, stress
 from .mesh import FilmMesh, ply_index_per_cell
 from .physics import Context, build_terms
-from .physics.contact import PenetrationGauge
 from .physics.inertia import alpha_parameters
 from .scene import Scene
 
@@ -190,8 +189,6 @@ class FilmProblem:
             self.jacobian_form = self.jacobian_form + (jacobian if jacobian is not None
                                                        else ufl.derivative(residual, self.u, du))
         self._term_forms = None  # compiled on first use
-        contact = [t for t in self.terms if t.name == "contact"]
-        self.penetration = PenetrationGauge(contact[0], self.kin, scene.geometry.thickness) if contact else None
 
     def _surface_measure(self) -> ufl.Measure:
         """ds over the film's own surface: every boundary facet but the half model's mirror plane (the contact's
@@ -227,9 +224,17 @@ class FilmProblem:
             self._term_forms = {name: dolfinx.fem.form(form) for name, form in forms.items()}
         values = {name: self.comm.allreduce(dolfinx.fem.assemble_scalar(form), op=MPI.SUM)
                   for name, form in self._term_forms.items()}
-        if self.penetration is not None:
-            values["penetration_ratio"] = self.penetration.ratio()
+        if self.scene.contact is not None:
+            values["penetration_ratio"] = self.penetration_ratio()
         return values
+
+    def penetration_ratio(self) -> float:
+        """The largest penetration of the plate over the displacement's nodes, per local thickness (the at-rest
+        bound is 1 %); 0 where nothing penetrates."""
+        nodes, height = self._owned_heights()
+        depth = (self.scene.contact.plane - height) / self.scene.geometry.thickness.evaluate(nodes[:, 0], nodes[:, 1])
+        local = float(depth.max()) if len(depth) else -np.inf
+        return max(self.comm.allreduce(local, op=MPI.MAX), 0.0)
 
     # ------------------------------------------------------------------ temperature
     def _values(self, T) -> np.ndarray:

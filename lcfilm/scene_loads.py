@@ -62,8 +62,10 @@ class Contact:
 class Dynamics:
     """Inertia, integrated in time by generalized-α (``dynamics.py``). Steps start at ``time_step``, grow
     up to ``max_step`` (default: ``time_step``, fixed steps) after easy Newton solves, and are halved on
-    failure down to ``min_step``. ``rho_infinity`` is the spectral radius at infinite frequency (1: no
-    numerical dissipation); ``damping_mass`` (1/s) and ``damping_stiffness`` (s) are Rayleigh's."""
+    failure down to ``min_step``. Adaptive steps with ρ∞ < 1 also keep each step's local error estimate
+    within ``step_error`` of the film's size (√area; ``dynamics.py``). ``rho_infinity`` is the spectral radius at
+    infinite frequency (1: no numerical dissipation); ``damping_mass`` (1/s) and ``damping_stiffness`` (s)
+    are Rayleigh's."""
 
     end_time: float = 1.0
     time_step: float = 1.0e-3
@@ -74,9 +76,11 @@ class Dynamics:
     rho_infinity: float = 1.0
     damping_mass: float = 0.0
     damping_stiffness: float = 0.0
+    step_error: float = 1.0e-3
 
     def __post_init__(self):
         p = "dynamics"
+        positive(self.step_error, f"{p}.step_error")
         positive(self.end_time, f"{p}.end_time")
         positive(self.time_step, f"{p}.time_step")
         require(self.time_step <= self.end_time, f"{p}.time_step", f"expected at most end_time ({self.end_time:g} s), "
@@ -106,9 +110,9 @@ class Dynamics:
 
 def dynamics_from_dict(data: dict) -> Dynamics:
     p = "dynamics"
-    check_keys(data, {"end_time", "time_step", "max_step", "min_step", "rho_infinity", "damping"}, p)
+    check_keys(data, {"end_time", "time_step", "max_step", "min_step", "rho_infinity", "damping", "step_error"}, p)
     kwargs = {name: typed(data, name, float, p) for name in ("end_time", "time_step", "max_step", "min_step",
-                                                           "rho_infinity") if name in data}
+                                                           "rho_infinity", "step_error") if name in data}
     if "damping" in data:
         damping = data["damping"]
         check_keys(damping, {"mass", "stiffness"}, f"{p}.damping")

@@ -110,6 +110,44 @@ def test_cantilever_swings_at_its_euler_bernoulli_period(vibration):
     assert 1e-3 * L < np.ptp(z[swinging]) / 2 < 1e-2 * L  # small: the linear answer holds
 
 
+def _damped_cantilever(max_step: float, time_step: float = 1e-5, step_error: float | None = None):
+    """The vibrating cantilever at ρ∞ = 0.8 (its unresolved modes damped: the step error estimate counts), fast,
+    3.25 periods; its first period from the tip's upward crossings."""
+    text = (VIBRATING.replace("rho_infinity = 1.0", "rho_infinity = 0.8").replace('"balanced"', '"fast"')
+            .replace(f"end_time = {10.25 * PERIOD}", f"end_time = {3.25 * PERIOD}")
+            .replace("time_step = 1.0e-5", f"time_step = {time_step}")
+            .replace(f"max_step = {PERIOD / 40}", f"max_step = {max_step}"
+                     + ("" if step_error is None else f"\nstep_error = {step_error}")))
+    result = solve(_scene(text))
+    assert result.completed, result.message
+    t = np.array([s["time"] for s in result.steps])
+    z = np.array([s["tip"][2] for s in result.steps])
+    swinging = t > 0.5 * PERIOD
+    crossings = _upward_crossings(t[swinging], z[swinging] - 0.5 * (z[swinging].max() + z[swinging].min()))
+    return result, np.diff(crossings).mean()
+
+
+def test_adaptive_steps_resolve_the_motion_by_their_error_estimate():
+    """Steps allowed to grow to a quarter period: the Newton-count controller alone grows them (4–6 Newton
+    iterations a step, a 10th of a period) and the period comes out 18 % long; held to the default error
+    estimate (10⁻³ of √area a step) they stay near a 24th of a period, and the period is Euler–Bernoulli's to
+    2 %: what fixed steps of a 40th to a 160th give (0.2–1.4 % from it, the spread of a period measured over
+    three swings at `fast`)."""
+    controlled, period = _damped_cantilever(PERIOD / 4)
+    record = controlled.dynamics
+    assert record["step_error_controlled"] and record["adaptive_steps"]
+    assert period == pytest.approx(PERIOD, rel=0.02)
+    # Not rejected for its estimate, a step may exceed the tolerance by the controller's growth factor, 1.5³.
+    assert record["largest_step_error_mm"] <= 1.5**3 * record["step_error_tolerance_mm"]
+    _, uncontrolled = _damped_cantilever(PERIOD / 4, step_error=1.0)
+    assert uncontrolled > 1.1 * PERIOD
+    # Fixed quarter-period steps are taken as asked, and the run says they do not resolve the motion.
+    fixed, _ = _damped_cantilever(PERIOD / 4, time_step=PERIOD / 4)
+    assert len(fixed.steps) - 1 == 13 and fixed.dynamics["step_error_controlled"] is False
+    assert any("not resolved in time" in w for w in fixed.warnings)
+    # With ρ∞ = 1 the estimate is reported, not used: the vibration test's steps are its own.
+
+
 def test_energy_is_conserved_without_dissipation(vibration):
     steps = [s for s in vibration.steps if s["time"] > 2e-4]  # after the temperature has settled
     total = np.array([s["total_energy"] for s in steps])
@@ -271,11 +309,20 @@ def test_killed_run_resumes_to_the_same_answer(ranks, write_scene, tmp_path):
     assert killed["status"] == "failed" or killed["message"].startswith("running")
     checkpointed = json.loads((part / "checkpoint" / "checkpoint.json").read_text())["index"]
     assert 40 <= checkpointed < 300
+    if ranks == 1:  # a killed run is classified as far as it got: still moving, no final state
+        classified = run_cli("classify", str(part), "--json")
+        assert classified.returncode == 0, classified.stderr[-2000:]
+        motion = json.loads(classified.stdout)
+        assert motion["classification"] == "unresolved" and "did not complete" in motion["reason"]
+        assert motion["duration_s"] == pytest.approx(killed["steps"][-1]["time"], rel=1e-12)
     resumed = run_cli("run", "--resume", str(part), mpi=ranks if ranks > 1 else 0)
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     a = json.loads((full / "summary.json").read_text())
     b = json.loads((part / "summary.json").read_text())
     assert len(a["steps"]) == len(b["steps"])
+    if ranks == 1:  # a finished run: what its summary says
+        classified = run_cli("classify", str(full), "--json")
+        assert json.loads(classified.stdout) == a["motion"]
     # Serial runs repeat bit for bit. Two uninterrupted runs on two ranks do not: the parallel solves differ
     # by ~1e-13 mm from run to run (MUMPS and SuperLU_DIST alike), and now and then that tips one step's
     # Newton count (3 against 2), which moves the answer by what Newton's tolerances leave. With the contact

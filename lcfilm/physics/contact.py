@@ -47,7 +47,6 @@ from __future__ import annotations
 
 import numpy as np
 import ufl
-from mpi4py import MPI
 
 from . import Context
 
@@ -153,25 +152,3 @@ class PlateContact:
         return {"contact_force": self.c.energy_factor * self.pressure() * self.c.ds,
                 "contact_area": self.c.energy_factor * touching * self.c.ds}
 
-
-class PenetrationGauge:
-    """The largest penetration of the plate relative to the local thickness, over the displacement's nodes
-    (the at-rest bound is 1 % of the thickness)."""
-
-    def __init__(self, contact: PlateContact, kin, thickness):
-        self.contact = contact
-        u = contact.c.u
-        self.u = u
-        V = u.function_space
-        owned = V.dofmap.index_map.size_local
-        reference = kin.reference_points(V.tabulate_dof_coordinates()[:owned])
-        self.z = reference[:, 2]
-        self.h = thickness.evaluate(reference[:, 0], reference[:, 1])
-        self.block = V.dofmap.index_map_bs
-        self.owned = owned
-        self.comm = V.mesh.comm
-
-    def ratio(self) -> float:
-        uz = self.u.x.array[: self.owned * self.block].reshape(-1, self.block)[:, -1]  # z is the last component
-        local = float(((self.contact.plane - (self.z + uz)) / self.h).max()) if self.owned else -float("inf")
-        return max(self.comm.allreduce(local, op=MPI.MAX), 0.0)
