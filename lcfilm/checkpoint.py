@@ -60,7 +60,7 @@ def write(directory: Path, comm: MPI.Comm, state: dict, records: list[dict], ind
     comm.barrier()  # every rank's arrays are on disk before the index points at them
     if comm.rank == 0:
         meta = {"index": index, "ranks": comm.size, "time": state["time"], "time_step": state["step"],
-                "largest_step_error": state.get("largest_step_error", 0.0), "scene": scene_fingerprint(scene),
+                "largest_step_error": state["largest_step_error"], "scene": scene_fingerprint(scene),
                 "steps": records}
         write_json_atomic(folder / "checkpoint.json", meta)
         for old in folder.glob("state-*.npz"):
@@ -80,9 +80,10 @@ def read(directory: Path, comm: MPI.Comm, scene) -> tuple[dict, list[dict]]:
         raise CheckpointError(f"{directory}: the checkpoint was written on {meta['ranks']} rank(s); resume it on "
                               f"as many (mpirun -n {meta['ranks']}), not {comm.size}")
     if meta["scene"] != scene_fingerprint(scene):
-        raise CheckpointError(f"{directory}: the checkpoint is of another scene (or the scene file changed)")
+        raise CheckpointError(f"{directory}: the checkpoint is of another scene (the scene file changed, or lcfilm's "
+                              "scene settings did: a checkpoint of an older version cannot be resumed)")
     with np.load(folder / f"state-{meta['index']:06d}-rank{comm.rank}.npz") as data:
         state = {k: data[k].copy() for k in ARRAYS + OPTIONAL if k in data}
     state["time"], state["step"] = meta["time"], meta["time_step"]
-    state["largest_step_error"] = meta.get("largest_step_error", 0.0)
+    state["largest_step_error"] = meta["largest_step_error"]
     return state, meta["steps"]

@@ -142,7 +142,8 @@ def cmd_plot(args) -> int:
 
 def cmd_classify(args) -> int:
     """The motion of a dynamic run on a plate, from the steps its summary.json holds: a finished run's (what
-    its summary says), or one still running, stopped or killed, as far as it got (no final state then)."""
+    its summary says), or one still running, stopped or killed, as far as it got (no final state then). The
+    thresholds come from the scene file run.json names, read as it is now (a warning if it changed)."""
     from .motion import describe_motion
 
     results = Path(args.results)
@@ -153,6 +154,15 @@ def cmd_classify(args) -> int:
         raise SceneError("results", f"{results} holds no {Path(error.filename).name}: not a results directory of "
                          "lcfilm run") from None
     scene = _load(made["scene"], made["fidelity"])
+    try:  # the run's scene, as its checkpoints record it: the classification reads the file as it is now
+        from .checkpoint import scene_fingerprint
+
+        recorded = json.loads((results / "checkpoint" / "checkpoint.json").read_text())["scene"]
+        if recorded != scene_fingerprint(scene):
+            say(f"lcfilm: warning: {made['scene']} changed since the run: classified with its present settings",
+                sys.stderr)
+    except FileNotFoundError:
+        pass
     steps = summary.get("steps") or []
     motion = describe_motion(scene, steps, finished=summary.get("status") == "completed")
     if motion is None:

@@ -9,12 +9,14 @@ keeps everything up to the last converged step. Steps land exactly on ``end_time
 
 Adaptive steps are also held to an accuracy: each step's local error is estimated as
 e = |β − 1/6| Δt² max|a_{n+1} − a_n| (Zienkiewicz & Xie 1991: the leading term of the Newmark family's
-truncation error, in mm, at the worst node), and the next step is sized for e = ``dynamics.step_error`` ×
-√area, with Δt ∝ e^{1/3}. The Newton-count controller alone let the triangle on the plate take 2 ms steps
-through its fast flip (estimates 0.2–0.6 mm a step), and its apex then ran up to 0.8 mm (6 %) from a run at
-0.25 ms within 40 ms. A step is not rejected for its estimate (its Newton solve is spent): the next one is
-shortened. Fixed steps (``max_step = time_step``) are the user's choice: the largest estimate is reported,
-and a run whose steps exceed the tolerance says so. The estimate needs ρ∞ < 1: without numerical
+truncation error, taken as it is for generalized-α, where it is an approximation; in mm, the largest
+component), and the next step is shortened to aim at e = 0.9³ ``dynamics.step_error`` × √area, with
+Δt ∝ e^{1/3}. The Newton-count controller alone let the triangle on the plate take 2 ms steps through its
+fast flip (estimates 0.2–0.6 mm a step), and its tips then ran up to 0.9 mm from a run at 0.25 ms within
+40 ms. A step is not rejected for its estimate (its Newton solve is spent): the next one is shortened, so
+the largest estimate can exceed the tolerance (2–3× on the triangle). Fixed steps (``max_step =
+time_step``) are the user's choice: the largest estimate is reported, and a run whose steps exceed the
+tolerance says so. The estimate needs ρ∞ < 1: without numerical
 dissipation the modes no step resolves (membrane and through-thickness vibrations, which a sudden
 eigenstrain or an impact excites) never die out and their accelerations dominate it (measured: a
 cantilever's steps collapsed by orders of magnitude under a 0.1 K step), so with ρ∞ = 1 it is only
@@ -112,7 +114,7 @@ class TimeStepper:
         i.u_n.x.array[:] = self.problem.u.x.array
         i.u_n.x.scatter_forward()
         self.time, self.step = float(state["time"]), float(state["step"])
-        self.largest_error = float(state.get("largest_step_error", 0.0))
+        self.largest_error = float(state["largest_step_error"])
         if self.problem.heat is not None:
             heat = state.get("heat")
             if heat is None or len(heat) != len(self.problem.heat.values):

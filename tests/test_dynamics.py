@@ -124,12 +124,13 @@ def _damped_cantilever(max_step: float, time_step: float = 1e-5, step_error: flo
     z = np.array([s["tip"][2] for s in result.steps])
     swinging = t > 0.5 * PERIOD
     crossings = _upward_crossings(t[swinging], z[swinging] - 0.5 * (z[swinging].max() + z[swinging].min()))
+    assert len(crossings) >= 2, f"the tip crossed its mean upwards {len(crossings)} time(s) in 3.25 periods"
     return result, np.diff(crossings).mean()
 
 
 def test_adaptive_steps_resolve_the_motion_by_their_error_estimate():
     """Steps allowed to grow to a quarter period: the Newton-count controller alone grows them (4–6 Newton
-    iterations a step, a 10th of a period) and the period comes out 18 % long; held to the default error
+    iterations a step, a 10th to a 4th of a period) and the period comes out 18 % long; held to the default error
     estimate (10⁻³ of √area a step) they stay near a 24th of a period, and the period is Euler–Bernoulli's to
     2 %: what fixed steps of a 40th to a 160th give (0.2–1.4 % from it, the spread of a period measured over
     three swings at `fast`)."""
@@ -137,7 +138,7 @@ def test_adaptive_steps_resolve_the_motion_by_their_error_estimate():
     record = controlled.dynamics
     assert record["step_error_controlled"] and record["adaptive_steps"]
     assert period == pytest.approx(PERIOD, rel=0.02)
-    # Not rejected for its estimate, a step may exceed the tolerance by the controller's growth factor, 1.5³.
+    # Not rejected for its estimate, a step may exceed the tolerance: measured 2.1× (6.8e-3 against 3.2e-3 mm).
     assert record["largest_step_error_mm"] <= 1.5**3 * record["step_error_tolerance_mm"]
     _, uncontrolled = _damped_cantilever(PERIOD / 4, step_error=1.0)
     assert uncontrolled > 1.1 * PERIOD
@@ -145,7 +146,6 @@ def test_adaptive_steps_resolve_the_motion_by_their_error_estimate():
     fixed, _ = _damped_cantilever(PERIOD / 4, time_step=PERIOD / 4)
     assert len(fixed.steps) - 1 == 13 and fixed.dynamics["step_error_controlled"] is False
     assert any("not resolved in time" in w for w in fixed.warnings)
-    # With ρ∞ = 1 the estimate is reported, not used: the vibration test's steps are its own.
 
 
 def test_energy_is_conserved_without_dissipation(vibration):
@@ -155,6 +155,8 @@ def test_energy_is_conserved_without_dissipation(vibration):
     # Drift over ten periods relative to the energy that swings between kinetic and elastic.
     assert np.abs(total - total[0]).max() < 5e-3 * kinetic
     assert vibration.dynamics["energy_growth"] < 1e-3
+    # At ρ∞ = 1 the step error estimate is reported, not used (the undamped membrane modes would rule it).
+    assert vibration.dynamics["step_error_controlled"] is False and vibration.dynamics["largest_step_error_mm"] > 0
 
 
 def test_dropped_strip_never_passes_through_the_plate_nor_gains_energy():
@@ -320,9 +322,10 @@ def test_killed_run_resumes_to_the_same_answer(ranks, write_scene, tmp_path):
     a = json.loads((full / "summary.json").read_text())
     b = json.loads((part / "summary.json").read_text())
     assert len(a["steps"]) == len(b["steps"])
-    if ranks == 1:  # a finished run: what its summary says
+    if ranks == 1:  # a finished run: what its summary says; the step error estimate carried by the checkpoint
         classified = run_cli("classify", str(full), "--json")
         assert json.loads(classified.stdout) == a["motion"]
+        assert b["dynamics"] == a["dynamics"] and a["dynamics"]["largest_step_error_mm"] > 0
     # Serial runs repeat bit for bit. Two uninterrupted runs on two ranks do not: the parallel solves differ
     # by ~1e-13 mm from run to run (MUMPS and SuperLU_DIST alike), and now and then that tips one step's
     # Newton count (3 against 2), which moves the answer by what Newton's tolerances leave. With the contact
