@@ -159,8 +159,8 @@ def cmd_classify(args) -> int:
 
         recorded = json.loads((results / "checkpoint" / "checkpoint.json").read_text())["scene"]
         if recorded != scene_fingerprint(scene):
-            say(f"lcfilm: warning: {made['scene']} changed since the run: classified with its present settings",
-                sys.stderr)
+            say(f"lcfilm: warning: the scene differs from the run's ({made['scene']} changed, or an older lcfilm "
+                "ran it): classified with its present settings", sys.stderr)
     except FileNotFoundError:
         pass
     steps = summary.get("steps") or []
@@ -172,7 +172,10 @@ def cmd_classify(args) -> int:
         say(json.dumps(motion, indent=1))
         return 0
     speed = motion["forward_tip_speed_mm_s"]
-    say(f"{summary.get('name', results.name)} ({summary.get('status')}, t = {steps[-1]['time']:.4g} s, "
+    status = summary.get("status")
+    if status != "completed" and str(summary.get("message", "")).startswith("running"):
+        status = "still running, or killed"  # the summary written at every step, not yet the run's last word
+    say(f"{summary.get('name', results.name)} ({status}, t = {steps[-1]['time']:.4g} s, "
         f"{len(steps) - 1} steps): {motion['classification']} ({motion['reason']})")
     say(f"  {motion['cycles']} cycle(s); lift {motion['lift_max_mm']:.3g} mm; forward tip speed "
         + ("—" if speed is None else f"{speed:.3g} mm/s") + "; swings (mm) "
