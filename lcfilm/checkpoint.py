@@ -69,6 +69,14 @@ def write(directory: Path, comm: MPI.Comm, state: dict, records: list[dict], ind
     comm.barrier()
 
 
+def recorded_fingerprint(directory: Path) -> str | None:
+    """The fingerprint of the scene a results directory's last checkpoint was written for (None without one)."""
+    try:
+        return json.loads((Path(directory) / "checkpoint" / "checkpoint.json").read_text())["scene"]
+    except FileNotFoundError:
+        return None
+
+
 def read(directory: Path, comm: MPI.Comm, scene) -> tuple[dict, list[dict]]:
     """(state, step records) of the last checkpoint in a results directory."""
     folder = Path(directory) / "checkpoint"

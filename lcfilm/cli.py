@@ -154,15 +154,12 @@ def cmd_classify(args) -> int:
         raise SceneError("results", f"{results} holds no {Path(error.filename).name}: not a results directory of "
                          "lcfilm run") from None
     scene = _load(made["scene"], made["fidelity"])
-    try:  # the run's scene, as its checkpoints record it: the classification reads the file as it is now
-        from .checkpoint import scene_fingerprint
+    from .checkpoint import recorded_fingerprint, scene_fingerprint
 
-        recorded = json.loads((results / "checkpoint" / "checkpoint.json").read_text())["scene"]
-        if recorded != scene_fingerprint(scene):
-            say(f"lcfilm: warning: the scene differs from the run's ({made['scene']} changed, or an older lcfilm "
-                "ran it): classified with its present settings", sys.stderr)
-    except FileNotFoundError:
-        pass
+    recorded = recorded_fingerprint(results)  # the run's scene, as its checkpoint holds it
+    if recorded is not None and recorded != scene_fingerprint(scene):
+        say(f"lcfilm: warning: the scene differs from the run's ({made['scene']} changed, or an older lcfilm "
+            "ran it): classified with its present settings", sys.stderr)
     steps = summary.get("steps") or []
     motion = describe_motion(scene, steps, finished=summary.get("status") == "completed")
     if motion is None:

@@ -66,6 +66,7 @@ class TimeStepper:
         self.largest_error = 0.0
         self.error_counts = self.settings.rho_infinity < 1.0
         self.adaptive = self.settings.largest_step > self.settings.time_step
+        self.error_controlled = self.adaptive and self.error_counts
 
     # ------------------------------------------------------------------ state
     def initial_acceleration(self) -> None:
@@ -142,7 +143,7 @@ class TimeStepper:
         settings = self.settings
         planned = dt if dt == self.step else self.step  # a step cut short to land on end_time does not count
         step = adapt(planned, iterations, target, settings.smallest_step, settings.largest_step)
-        if self.adaptive and self.error_counts and error > 0.0:
+        if self.error_controlled and error > 0.0:
             factor = min(GROWTH, max(0.25, 0.9 * (self.error_tolerance / error) ** (1.0 / 3.0)))
             step = min(step, max(settings.smallest_step, dt * factor))
         return step
@@ -150,7 +151,7 @@ class TimeStepper:
     def error_record(self) -> dict:
         """The summary's account of the time steps' accuracy."""
         return {"step_error_tolerance_mm": self.error_tolerance, "largest_step_error_mm": self.largest_error,
-                "adaptive_steps": self.adaptive, "step_error_controlled": self.adaptive and self.error_counts}
+                "adaptive_steps": self.adaptive, "step_error_controlled": self.error_controlled}
 
     # ------------------------------------------------------------------ loop
     def run(self, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:

@@ -231,8 +231,8 @@ class FilmProblem:
     def penetration_ratio(self) -> float:
         """The largest penetration of the plate over the displacement's nodes, per local thickness (the at-rest
         bound is 1 %); 0 where nothing penetrates."""
-        nodes, height = self._owned_heights()
-        depth = (self.scene.contact.plane - height) / self.scene.geometry.thickness.evaluate(nodes[:, 0], nodes[:, 1])
+        _, height = self._owned_heights()
+        depth = (self.scene.contact.plane - height) / self._owned_thickness
         local = float(depth.max()) if len(depth) else -np.inf
         return max(self.comm.allreduce(local, op=MPI.MAX), 0.0)
 
@@ -289,6 +289,12 @@ class FilmProblem:
     def _node_reference(self) -> np.ndarray:
         """Reference positions (n, 3) of the displacement's nodes on this rank, owned then ghosts."""
         return self.kin.reference_points(self.V.tabulate_dof_coordinates())
+
+    @functools.cached_property
+    def _owned_thickness(self) -> np.ndarray:
+        """The film's thickness at the owned nodes' reference positions (every step's penetration divides by it)."""
+        nodes = self._node_reference[: self.V.dofmap.index_map.size_local]
+        return self.scene.geometry.thickness.evaluate(nodes[:, 0], nodes[:, 1])
 
     def _owned_heights(self) -> tuple[np.ndarray, np.ndarray]:
         """The owned nodes' reference positions and their deformed heights z + u_z (z is the last component)."""
