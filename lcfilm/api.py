@@ -32,7 +32,7 @@ class Result:
     """What a run produced. ``problem`` holds the final fields (displacement, director, …)."""
 
     scene: Scene
-    status: str  # completed | failed
+    status: str  # running (the summary written at every step) | completed | failed
     message: str
     dofs: int
     wall_time_s: float
@@ -155,7 +155,7 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
         stepper = TemperatureStepper(problem, solver, settings, stability=monitor)
     else:
         stepper = AutoContinuation(problem, solver, settings, stability=monitor)
-    result = Result(scene=scene, status="failed", message="", dofs=problem.num_dofs(), wall_time_s=0.0, steps=[],
+    result = Result(scene=scene, status="running", message="", dofs=problem.num_dofs(), wall_time_s=0.0, steps=[],
                     discretisation=disc.describe(), problem=problem)
     logger.info("%s: %d DOFs on %d rank(s), %s", scene.name, result.dofs, comm.size, disc.describe())
     result.warnings = scene_warnings(scene)
@@ -223,6 +223,9 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
         result.message = outcome.message
     except KeyboardInterrupt:
         result.status, result.message = "failed", "interrupted"
+        raise
+    except Exception as error:
+        result.status, result.message = "failed", f"stopped by an error: {error}"
         raise
     finally:
         result.wall_time_s = time.perf_counter() - tick

@@ -170,7 +170,7 @@ def cmd_classify(args) -> int:
         return 0
     speed = motion["forward_tip_speed_mm_s"]
     status = summary.get("status")
-    if status != "completed" and str(summary.get("message", "")).startswith("running"):
+    if status == "running":
         status = "still running, or killed"  # the summary written at every step, not yet the run's last word
     say(f"{summary.get('name', results.name)} ({status}, t = {steps[-1]['time']:.4g} s, "
         f"{len(steps) - 1} steps): {motion['classification']} ({motion['reason']})")

@@ -48,6 +48,11 @@ from .solver import NewtonSolver, direct_solver_package
 
 logger = logging.getLogger(__name__)
 
+# Error-controlled steps: Newton stops once an iteration moves u_{n+1} by less than this fraction of the step's
+# error tolerance (NewtonSolver.hold_updates_to), instead of going on to a residual 1e-8 of its first. Measured
+# on the triangle on the plate, first 40 ms, 1 rank, against a run at steps of 0.25 ms: see docs/dynamics.md.
+NEWTON_UPDATE = 1e-3
+
 
 class TimeStepper:
     """Integrate ``problem`` (which has an inertia term) from its current state to ``dynamics.end_time``."""
@@ -67,6 +72,8 @@ class TimeStepper:
         self.error_counts = self.settings.rho_infinity < 1.0
         self.adaptive = self.settings.largest_step > self.settings.time_step
         self.error_controlled = self.adaptive and self.error_counts
+        if self.error_controlled:  # Newton solves for the mid-point w, whose update is (1 − αf) that of u_{n+1}
+            solver.hold_updates_to(NEWTON_UPDATE * self.error_tolerance * (1.0 - self.inertia.parameters["alpha_f"]))
 
     # ------------------------------------------------------------------ state
     def initial_acceleration(self) -> None:

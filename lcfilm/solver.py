@@ -145,6 +145,8 @@ class NewtonSolver:
         self.snes = snes
         if self.krylov:
             snes.setMonitor(self._watch_krylov)
+        self.update_tolerance = 0.0  # see hold_updates_to
+        self._first_norm, self._last_update = 0.0, None
 
     # ------------------------------------------------------------------ callbacks
     def _to_function(self, x: PETSc.Vec) -> None:
@@ -171,6 +173,40 @@ class NewtonSolver:
             local.set(0.0)
         _compat.set_bc(work, self.problem.bcs, x, scale)
         return work.norm(PETSc.NormType.NORM_INFINITY)
+
+    def hold_updates_to(self, tolerance: float) -> None:
+        """Newton also converges at an iteration that moves no DOF by more than ``tolerance`` (mm) and by at
+        most a quarter of what the iteration before it moved (contracting at that rate, what is left is at most
+        a third of the update): for time steps, whose own error is far larger than the residual test's. The
+        residual, step and function-count tests are kept as PETSc's default has them."""
+        self.update_tolerance = float(tolerance)
+        if self.update_tolerance > 0.0:
+            self.snes.setConvergenceTest(self._converged)
+        else:
+            self.snes.setConvergenceTest("default")
+
+    def _converged(self, snes, iteration: int, norms) -> int:
+        xnorm, step_norm, fnorm = norms
+        reason = PETSc.SNES.ConvergedReason
+        rtol, atol, stol, _ = snes.getTolerances()
+        if fnorm != fnorm:
+            return reason.DIVERGED_FNORM_NAN
+        if iteration == 0:
+            self._first_norm, self._last_update = fnorm, None
+            return reason.CONVERGED_FNORM_ABS if fnorm <= atol else reason.ITERATING
+        if fnorm <= atol:
+            return reason.CONVERGED_FNORM_ABS
+        if fnorm <= rtol * self._first_norm:
+            return reason.CONVERGED_FNORM_RELATIVE
+        if step_norm <= stol * xnorm:
+            return reason.CONVERGED_SNORM_RELATIVE
+        update = snes.getSolutionUpdate().norm(PETSc.NormType.NORM_INFINITY)
+        previous, self._last_update = self._last_update, update
+        if previous is not None and update <= self.update_tolerance and update <= 0.25 * previous:
+            return reason.CONVERGED_SNORM_RELATIVE
+        if 0 <= snes.getMaxFunctionEvaluations() <= snes.getFunctionEvaluations():
+            return reason.DIVERGED_FUNCTION_COUNT
+        return reason.ITERATING
 
     def refresh_preconditioner(self) -> None:
         """Newton–Krylov: assemble and factorise the preconditioner at the next Newton iteration."""

@@ -176,6 +176,24 @@ def test_dropped_strip_never_passes_through_the_plate_nor_gains_energy():
     assert result.dynamics["energy_growth"] < 1e-8  # round-off
 
 
+def test_newton_stops_once_its_updates_are_far_below_the_step_error(monkeypatch):
+    """Error-controlled steps end Newton at an update below 10⁻³ of the step's error tolerance (and contracting)
+    instead of at a residual 10⁻⁸ of its first: fewer iterations, and an answer that moves by less than that
+    update tolerance. Measured here: 309 Newton iterations against 318, the tips 5e-9 mm apart (the tolerance
+    1.8e-6 mm); on the triangle on the plate 24 % fewer (docs/dynamics.md)."""
+    import lcfilm.dynamics
+
+    early, period = _damped_cantilever(PERIOD / 4)
+    tolerance = lcfilm.dynamics.NEWTON_UPDATE * early.dynamics["step_error_tolerance_mm"]  # on u_{n+1}, mm
+    monkeypatch.setattr(lcfilm.dynamics, "NEWTON_UPDATE", 0.0)  # the residual test alone
+    full, full_period = _damped_cantilever(PERIOD / 4)
+    iterations = [sum(s["newton_iterations"] for s in r.steps) for r in (early, full)]
+    assert iterations[0] < iterations[1]
+    assert len(early.steps) == len(full.steps)
+    assert np.allclose(early.steps[-1]["tip"], full.steps[-1]["tip"], rtol=0, atol=tolerance)
+    assert period == pytest.approx(full_period, rel=1e-6)
+
+
 def test_newton_krylov_steps_give_the_direct_answer():
     """Time steps on Newton–Krylov (the default for larger models) and on a new LU at every Newton iteration:
     the dropped strip through its impact, on the same fixed steps, to what Newton's tolerances leave; the
@@ -308,7 +326,7 @@ def test_killed_run_resumes_to_the_same_answer(ranks, write_scene, tmp_path):
                                start_new_session=True)
     _wait_and_kill(process, part / "history.csv", rows=45)
     killed = json.loads((part / "summary.json").read_text())
-    assert killed["status"] == "failed" or killed["message"].startswith("running")
+    assert killed["status"] == "running" and killed["message"].startswith("running: reached")
     checkpointed = json.loads((part / "checkpoint" / "checkpoint.json").read_text())["index"]
     assert 40 <= checkpointed < 300
     if ranks == 1:  # a killed run is classified as far as it got: still moving, no final state
