@@ -17,9 +17,16 @@ else the centerline's tip), with thresholds that are stated in the result:
   records, nor turned, over the last ``rest_window`` of the run, and *flat* when every one is within
   ``flat`` of the plate; *toppled flat* also needs the last move to have been a fall.
 
-Classification: a film still moving at the end is ``rocking`` (at least one cycle) or ``unresolved``
-(no cycle to show: the run was too short to tell, and the result says so instead of guessing); a film at
-rest ``never lifted`` (no point rose by a swing), ``toppled flat`` (lifted, then flat) or is ``at rest
+- the *phase* of every other tracked point that moves by a swing after the curl-up is the correlation of its
+  height with the tracked point's there: a film that rocks about a contact line lifts one extremity as
+  it lowers another (a negative correlation: the seed's "rocking from tip to base"); a film that curls
+  and flattens in place lifts and lowers them together (all positive).
+
+Classification: a film still moving at the end with at least one cycle is ``rocking`` (some point moves
+against the tracked one, or only one point moves, so that the two cannot be told apart: the reason says
+which) or ``breathing`` (every moving point rises and falls with the tracked one); with no cycle to show
+it is ``unresolved`` (the run was too short to tell, and the result says so instead of guessing). A film
+at rest ``never lifted`` (no point rose by a swing), ``toppled flat`` (lifted, then flat) or is ``at rest
 curled`` (lifted, not flat).
 """
 
@@ -31,7 +38,7 @@ import numpy as np
 
 from ._validate import positive, require
 
-CLASSES = ("never lifted", "toppled flat", "at rest curled", "rocking", "unresolved")
+CLASSES = ("never lifted", "toppled flat", "at rest curled", "rocking", "breathing", "unresolved")
 
 
 @dataclass(frozen=True)
@@ -83,6 +90,22 @@ def turning_points(height: np.ndarray, swing: float) -> list[int]:
     return points
 
 
+def phases(heights: np.ndarray, tracked: int, start: int, swing: float) -> list[float | None]:
+    """The correlation of each point's height with the tracked point's from index ``start`` on (``None`` for
+    a point that moves by less than ``swing`` there, whose phase means nothing, and for a tracked point that
+    does not move)."""
+    window = heights[start:]
+    reference = window[:, tracked] - window[:, tracked].mean()
+    result: list[float | None] = []
+    for j in range(window.shape[1]):
+        if len(window) < 3 or np.ptp(window[:, j]) < swing or np.ptp(reference) < swing:
+            result.append(None)
+            continue
+        own = window[:, j] - window[:, j].mean()
+        result.append(float(np.dot(own, reference) / np.sqrt(np.dot(own, own) * np.dot(reference, reference))))
+    return result
+
+
 def _path_length(positions: np.ndarray) -> float:
     return float(np.sum(np.linalg.norm(np.diff(positions, axis=0), axis=1)))
 
@@ -132,9 +155,25 @@ def classify(times, points, plane: float, thickness: float, criteria: MotionCrit
     fell_last = len(turns) >= 2 and h[turns[-1]] < h[turns[-2]]
     if not finished:
         at_rest = False  # a run that did not finish has no final state to report
+    # After the curl-up (or from the first move): do the extremities move together or against each other?
+    oscillation_start = turns[1] if curl is not None and len(turns) > 1 else (turns[0] if turns else 0)
+    phase = phases(heights, tracked, oscillation_start, criteria.swing)
+    others = [(j, c) for j, c in enumerate(phase) if j != tracked and c is not None]
     if not at_rest:
         if cycles >= 1:
-            kind, why = "rocking", f"{cycles} fall-and-rise cycle(s), still moving at the end"
+            moving = f"{cycles} fall-and-rise cycle(s), still moving at the end"
+            against = [j for j, c in others if c < 0.0]
+            if not others:
+                kind, why = "rocking", (f"{moving}; only the tracked point moves by a swing, so rocking about a "
+                                        "contact line is not told from curling and flattening in place")
+            elif against:
+                kind, why = "rocking", (f"{moving}; point(s) {', '.join(map(str, against))} fall as the tracked "
+                                        "point rises: the film tips from one extremity to another")
+            else:
+                lowest = min(c for _, c in others)
+                kind, why = "breathing", (f"{moving}; every moving point rises and falls with the tracked one "
+                                          f"(correlations ≥ {lowest:.2f}): the film curls and flattens in place, "
+                                          "it does not rock about a contact line")
         else:
             kind = "unresolved"
             why = (f"the run ended at t = {t[-1]:.4g} s with the film still moving ({final_speed:.3g} mm/s over the "
@@ -162,6 +201,9 @@ def classify(times, points, plane: float, thickness: float, criteria: MotionCrit
         # The tracked point's height change between turning points: + a rise, − a fall. Shrinking swings are a
         # rocking that dies out.
         "swings_mm": [float(h[b] - h[a]) for a, b in moves],
+        # Each point's height correlated with the tracked point's after the curl-up (None: it moves by less than
+        # a swing there): negative for a rock about a contact line, all positive for curling in place.
+        "phase_correlations": phase,
         "duration_s": float(t[-1] - t[0]),
         "criteria": {"swing_mm": criteria.swing, "flat_mm": criteria.flat, "rest_speed_mm_s": criteria.rest_speed,
                      "rest_window": criteria.rest_window},

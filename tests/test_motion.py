@@ -34,8 +34,12 @@ def test_rocking_counts_cycles_and_the_forward_speed():
     period = 0.2  # s
     t = np.linspace(0.0, 3.25 * period, 3251)
     h = 4.0 * (1.0 - np.cos(2.0 * np.pi * t / period))  # curls up from flat, then rocks 0 ↔ 8 mm
-    motion = classify(t, _points(t, h, 0.1 * h), 0.0, H, CRITERIA)
+    # The other extremity rises with it during the curl-up, then falls as it rises: a rock about a contact line.
+    other = np.where(t <= 0.5 * period, 0.1 * h, 1.6 - 0.1 * h)
+    motion = classify(t, _points(t, h, other), 0.0, H, CRITERIA)
     assert motion["classification"] == "rocking"
+    assert "fall as the tracked point rises" in motion["reason"]
+    assert motion["phase_correlations"] == pytest.approx([1.0, -1.0], abs=1e-9)
     assert motion["cycles"] == 3
     assert motion["tracked_point"] == 0
     # A full rise climbs 8 mm; from 10 % to 90 % of it, 6.4 mm while cos(2πt/P) goes from 0.8 to −0.8.
@@ -47,6 +51,20 @@ def test_rocking_counts_cycles_and_the_forward_speed():
     assert motion["lift_max_mm"] == pytest.approx(8.0, rel=1e-6)
     # Turning points every half period: the curl-up, three falls and rises of 8 mm, the last rise cut at 4 mm.
     assert motion["swings_mm"] == pytest.approx([8.0, -8.0, 8.0, -8.0, 8.0, -8.0, 4.0], abs=1e-4)
+
+
+def test_extremities_that_rise_and_fall_together_breathe():
+    period = 0.2  # s
+    t = np.linspace(0.0, 3.25 * period, 3251)
+    h = 4.0 * (1.0 - np.cos(2.0 * np.pi * t / period))
+    motion = classify(t, _points(t, h, 0.1 * h + 0.2, 0.01 * h), 0.0, H, CRITERIA)
+    # The same cycles as a rock, but every point that moves by a swing (not the third: 0.08 mm) is in phase.
+    assert motion["classification"] == "breathing" and motion["cycles"] == 3
+    assert motion["phase_correlations"][:2] == pytest.approx([1.0, 1.0], abs=1e-9)
+    assert motion["phase_correlations"][2] is None
+    # One point alone cannot tell the two apart: rocking, and the reason says so.
+    alone = classify(t, _points(t, h, 0.01 * h), 0.0, H, CRITERIA)
+    assert alone["classification"] == "rocking" and "not told" in alone["reason"]
 
 
 def test_a_curved_path_counts_its_length():
