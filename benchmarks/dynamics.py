@@ -10,7 +10,11 @@ Cases:
 - cantilever: 10 × 1 mm bilayer strip, 50 µm, clamped, 0.1 K step; ten first-mode periods at 40 steps
   per period (ρ∞ = 1). Its period against Euler–Bernoulli and its energy drift are printed too.
 - triangle: demos/motion/triangle_on_plate.toml, a 30 mm three-ply film (20 µm) on the plate under
-  gravity, heated by 10 K in 20 ms, for its end_time (0.1 s; --end-time to change).
+  gravity, heated by 10 K in 20 ms, for its end_time (0.1 s; --end-time to change). It curls past a full
+  turn after about 20 ms (its ends meet), which the model, without self-contact, flags: the check says so.
+- hot_plate: the seed's triangle on the 72 °C plate with the heat exchange (demos/hot_plate/triangle.toml
+  as demos/hot_plate.py runs it), 0.25 s (--end-time to change): the scene the benchmark triangle stands
+  for, with its motion's class in the check.
 Each run is its own process (its own peak memory).
 """
 
@@ -36,8 +40,13 @@ def _scene(case: str, fidelity: str, end_time: float | None, newton: str = "auto
     from lcfilm.scene import Solver as SolverSettings
     from lcfilm.scene_loads import Dynamics
 
-    if case == "triangle":
-        scene = Scene.from_toml(ROOT / "demos" / "motion" / "triangle_on_plate.toml")
+    if case in ("triangle", "hot_plate"):
+        if case == "triangle":
+            scene = Scene.from_toml(ROOT / "demos" / "motion" / "triangle_on_plate.toml")
+        else:
+            scene = Scene.from_toml(ROOT / "demos" / "hot_plate" / "triangle.toml")
+            scene = replace(scene, temperature=Temperature(kind="heat-exchange", plate=72.0, air=25.0, initial=62.0),
+                            dynamics=replace(scene.dynamics, end_time=0.25))
         dynamics = scene.dynamics if end_time is None else replace(scene.dynamics, end_time=end_time)
         return replace(scene, model=replace(scene.model, fidelity=fidelity), dynamics=dynamics,
                        solver=replace(scene.solver, newton=newton))
@@ -92,6 +101,9 @@ def run_one(case: str, fidelity: str, end_time: str, newton: str) -> dict:
         final = result.final
         row["contact_force_over_weight"] = final.get("contact_force", 0.0) / final["weight"]
         row["lifted_tips_mm"] = [round(m[2] - 0.01, 4) for m in final.get("markers", [])]
+        row["self_intersection"] = result.self_intersection
+        row["motion"] = (result.motion or {}).get("classification")
+        row["cycles"] = (result.motion or {}).get("cycles")
     return row
 
 
@@ -138,6 +150,10 @@ def write_table(rows: list[dict], out: Path, ranks: int) -> None:
         else:
             check = (f"contact force / weight {r['contact_force_over_weight']:.4f}, tips lifted "
                      f"{r['lifted_tips_mm']} mm, largest step error estimate {r['largest_step_error_mm']:.3g} mm")
+            if r["case"] == "hot_plate":
+                check += f", {r['motion']} ({r['cycles']} cycles)"
+            if r.get("self_intersection") is not None:
+                check += f", passes through itself from T = {r['self_intersection']:.4g} °C"
         lines.append(f"| {r['case']} | {r['fidelity']} | {r['newton']} | {r['model']} | {r['dofs']} | {r['steps']} | "
                      f"{r['newton_per_step']:.2f} | {r['lus']} | {r['s_per_step']:.3f} | {r['simulated_s']:.4g} | "
                      f"{r['wall_per_simulated_s']:.4g} | {r['assembly_s']:.1f} | {r['linear_s']:.1f} | "

@@ -4,7 +4,8 @@ The integrator's algebra lives in ``physics.inertia`` (the forms are written on 
 displacement, so the static terms and the mixed-integration-point Newton are used unchanged); this
 module owns the state (u_n, v_n, a_n, t, Δt) and the loop. A step that converges in fewer Newton
 iterations than the target grows the next one (up to ``dynamics.max_step``), one that fails is rolled
-back and retried at half the size, and below ``dynamics.min_step`` the run stops with a message and
+back and retried at half the size (with the error control below, a step shrinks for its Newton count only
+beyond ``NEWTON_TARGET_FACTOR`` × the target), and below ``dynamics.min_step`` the run stops with a message and
 keeps everything up to the last converged step. Steps land exactly on ``end_time``.
 
 Adaptive steps are also held to an accuracy: each step's local error is estimated as
@@ -52,6 +53,12 @@ logger = logging.getLogger(__name__)
 # error tolerance (NewtonSolver.hold_updates_to), instead of going on to a residual 1e-8 of its first. Measured
 # on the triangle on the plate, first 40 ms, 1 rank, against a run at steps of 0.25 ms: see docs/dynamics.md.
 NEWTON_UPDATE = 1e-3
+# Error-controlled steps: the Newton-count controller shrinks a step only beyond this multiple of
+# solver.target_iterations. The error estimate sets the step; a step's Newton count hardly falls with its size
+# on a plate (the contact's stall), so shrinking for it bought only more steps. Measured on the triangle on the
+# plate, first 40 ms, 1 rank: 81 steps, 620 Newton and 10407 GMRES iterations at 1×; 66, 538 and 9095 at 2×
+# (and the same at 3×); the tips 0.24 mm from a run at 0.25 ms steps at 40 ms, against 0.33 (docs/dynamics.md).
+NEWTON_TARGET_FACTOR = 2
 
 
 class TimeStepper:
@@ -146,9 +153,12 @@ class TimeStepper:
 
     def _next_step(self, dt: float, iterations: int, target: int, error: float) -> float:
         """The Newton-count controller's step, shortened where the last step's error estimate asks for it
-        (adaptive steps, ρ∞ < 1): Δt (tolerance / e)^{1/3} × 0.9, by a factor of at most 4 a step."""
+        (adaptive steps, ρ∞ < 1): Δt (tolerance / e)^{1/3} × 0.9, by a factor of at most 4 a step. There the
+        Newton count shrinks a step only beyond ``NEWTON_TARGET_FACTOR`` × ``target``."""
         settings = self.settings
         planned = dt if dt == self.step else self.step  # a step cut short to land on end_time does not count
+        if self.error_controlled:
+            target *= NEWTON_TARGET_FACTOR
         step = adapt(planned, iterations, target, settings.smallest_step, settings.largest_step)
         if self.error_controlled and error > 0.0:
             factor = min(GROWTH, max(0.25, 0.9 * (self.error_tolerance / error) ** (1.0 / 3.0)))

@@ -194,6 +194,26 @@ def test_newton_stops_once_its_updates_are_far_below_the_step_error(monkeypatch)
     assert period == pytest.approx(full_period, rel=1e-6)
 
 
+def test_error_controlled_steps_shrink_for_newton_only_beyond_a_multiple_of_its_target():
+    """With the error estimate in control a step that took 15 Newton iterations (target 10) and left a small
+    error still grows; the Newton-count controller alone shrinks it. Beyond the multiple it shrinks, and a large
+    error estimate shortens it by 0.9 (tolerance / e)^{1/3} whatever Newton did."""
+    from types import SimpleNamespace
+
+    from lcfilm.continuation import GROWTH, SHRINK
+    from lcfilm.dynamics import NEWTON_TARGET_FACTOR, TimeStepper
+
+    stepper = TimeStepper.__new__(TimeStepper)  # the controller alone, without a model
+    stepper.settings = SimpleNamespace(smallest_step=1e-9, largest_step=1.0)
+    stepper.step, stepper.error_tolerance = 1e-3, 1.0
+    for controlled, factor in ((True, GROWTH), (False, SHRINK)):
+        stepper.error_controlled = controlled
+        assert stepper._next_step(1e-3, 15, 10, 1e-6) == pytest.approx(factor * 1e-3, rel=1e-12)
+    stepper.error_controlled = True
+    assert stepper._next_step(1e-3, 10 * NEWTON_TARGET_FACTOR + 1, 10, 1e-6) == pytest.approx(SHRINK * 1e-3)
+    assert stepper._next_step(1e-3, 5, 10, 8.0) == pytest.approx(0.45e-3, rel=1e-12)
+
+
 def test_newton_krylov_steps_give_the_direct_answer():
     """Time steps on Newton–Krylov (the default for larger models) and on a new LU at every Newton iteration:
     the dropped strip through its impact, on the same fixed steps, to what Newton's tolerances leave; the
