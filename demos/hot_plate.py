@@ -20,7 +20,7 @@
 #   lag).
 #
 # Two controls go with the triangle, both with the heat exchange (the model
-# under which the triangle rocks): a plate below 70 °C (65 °C) and the film
+# under which the triangle keeps moving): a plate below 70 °C (65 °C) and the film
 # turned over (planar side on the plate). The seed observed the
 # triangle and the parallelogram rocking (forward tip speed 7.2 cm/s ± 17 %),
 # the square and the rectangle toppling and lying nearly flat, and the
@@ -117,8 +117,11 @@ if os.environ.get("LCFILM_HOT_PLATE_CASES"):
 # Each result carries `motion` (lcfilm/motion.py): the tracked point (the
 # marker whose height varies most), its turning points, the rocking cycles
 # (a fall then a rise of at least a *swing*), the forward speed of the
-# rises, and the final state. A run that ends while the film still moves
-# with no cycle to show is `unresolved`, with the reason.
+# rises, and the final state. A film still moving is `rocking` when one
+# extremity falls as another rises (the seed's rock from tip to base) and
+# `breathing` when they all rise and fall together (it curls and flattens
+# in place). A run that ends while the film still moves with no cycle to
+# show is `unresolved`, with the reason.
 
 results = {}
 for case in CASES:
@@ -134,14 +137,17 @@ for case in CASES:
 # ## The outcomes
 
 if rank0:
-    print("| shape | temperature | control | motion | cycles | forward tip speed mm/s | lift mm | film time s | "
-          "wall s | swings mm |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("| shape | temperature | control | motion | cycles | phase | forward tip speed mm/s | lift mm | "
+          "film time s | wall s | swings mm |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for (shape, model, control), r in results.items():
         m = r.motion
         speed = m["forward_tip_speed_mm_s"]
         swings = " ".join(f"{w:+.1f}" for w in m.get("swings_mm", []))
-        print(f"| {shape} | {model} | {control or '—'} | {m['classification']} | {m['cycles']} | "
+        # The lowest correlation of another extremity's height with the tracked one's: < 0 rocks, > 0 breathes.
+        others = [c for j, c in enumerate(m.get("phase_correlations", [])) if j != m["tracked_point"] and c is not None]
+        phase = f"{min(others):+.2f}" if others else "—"
+        print(f"| {shape} | {model} | {control or '—'} | {m['classification']} | {m['cycles']} | {phase} | "
               f"{'—' if speed is None else f'{speed:.1f}'} | {m['lift_max_mm']:.3f} | {m['duration_s']:.4g} | "
               f"{r.wall_time_s:.0f} | {swings} |")
 
