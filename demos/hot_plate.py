@@ -34,6 +34,7 @@
 #   `motion`: cycles, forward tip speed, final state, and why),
 # - plot the tracked tip's height against time, as the seed's Figs. 4.3 and
 #   4.5 do, and tabulate the outcomes,
+# - plot the apex against a base corner to tell a rock from a breathing,
 # - render two runs side by side at the same instants (`lcfilm.pictures`).
 #
 # Its run length is `LCFILM_HOT_PLATE_END` seconds of film time (default
@@ -169,6 +170,27 @@ if rank0:
     fig.tight_layout()
     fig.savefig(output / "hot_plate_tip_heights.png", dpi=120)
     print(f"wrote {output / 'hot_plate_tip_heights.png'}")
+
+# ## Rock or breathe?
+#
+# The seed's triangle rocks from tip to base: one end rises as the other
+# falls. Plotting the apex and a base corner together shows which the
+# model's triangle does (`motion`'s phase measures the same).
+
+case = ("triangle", "heat-exchange", "")
+if rank0 and case in results:
+    r = results[case]
+    fig, ax = plt.subplots(figsize=(7, 3.2))
+    t = [s["time"] * 1e3 for s in r.steps]
+    for index, label in ((1, "apex"), (0, "base corner")):
+        ax.plot(t, [s["markers"][index][2] - 0.01 for s in r.steps], label=label)
+    ax.set_xlabel("time (ms)")
+    ax.set_ylabel("height above the plate (mm)")
+    ax.set_title(f"{r.scene.name}: {r.motion['classification']}", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(output / "hot_plate_triangle_tips.png", dpi=100)
+    print(f"wrote {output / 'hot_plate_triangle_tips.png'}")
 
 # ## What the fast run must show
 #
