@@ -40,13 +40,13 @@ def _scene(case: str, fidelity: str, end_time: float | None, newton: str = "auto
     from lcfilm.scene import Solver as SolverSettings
     from lcfilm.scene_loads import Dynamics
 
-    if case in ("triangle", "hot_plate"):
-        if case == "triangle":
-            scene = Scene.from_toml(ROOT / "demos" / "motion" / "triangle_on_plate.toml")
-        else:
-            scene = Scene.from_toml(ROOT / "demos" / "hot_plate" / "triangle.toml")
-            scene = replace(scene, temperature=Temperature(kind="heat-exchange", plate=72.0, air=25.0, initial=62.0),
-                            dynamics=replace(scene.dynamics, end_time=0.25))
+    if case == "hot_plate":  # demos/hot_plate.py's heat-exchange triangle (the demo runs on import)
+        scene = Scene.from_toml(ROOT / "demos" / "hot_plate" / "triangle.toml")
+        scene = replace(scene, temperature=Temperature(kind="heat-exchange", plate=72.0, air=25.0, initial=62.0))
+        end_time = end_time or 0.25
+    if case == "triangle":
+        scene = Scene.from_toml(ROOT / "demos" / "motion" / "triangle_on_plate.toml")
+    if case != "cantilever":
         dynamics = scene.dynamics if end_time is None else replace(scene.dynamics, end_time=end_time)
         return replace(scene, model=replace(scene.model, fidelity=fidelity), dynamics=dynamics,
                        solver=replace(scene.solver, newton=newton))

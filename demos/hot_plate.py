@@ -57,6 +57,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from mpi4py import MPI  # noqa: E402
 
 import lcfilm  # noqa: E402
+import lcfilm.motion  # noqa: E402
 import lcfilm.pictures  # noqa: E402
 from lcfilm.scene import Temperature  # noqa: E402
 
@@ -145,9 +146,8 @@ if rank0:
         m = r.motion
         speed = m["forward_tip_speed_mm_s"]
         swings = " ".join(f"{w:+.1f}" for w in m.get("swings_mm", []))
-        # The lowest correlation of another extremity's height with the tracked one's: < 0 rocks, > 0 breathes.
-        others = [c for j, c in enumerate(m.get("phase_correlations", [])) if j != m["tracked_point"] and c is not None]
-        phase = f"{min(others):+.2f}" if others else "—"
+        lowest = lcfilm.motion.lowest_phase(m)  # < 0: an extremity moves against the tracked one (a rock)
+        phase = "—" if lowest is None else f"{lowest:+.2f}"
         print(f"| {shape} | {model} | {control or '—'} | {m['classification']} | {m['cycles']} | {phase} | "
               f"{'—' if speed is None else f'{speed:.1f}'} | {m['lift_max_mm']:.3f} | {m['duration_s']:.4g} | "
               f"{r.wall_time_s:.0f} | {swings} |")

@@ -95,15 +95,18 @@ def phases(heights: np.ndarray, tracked: int, start: int, swing: float) -> list[
     a point that moves by less than ``swing`` there, whose phase means nothing, and for a tracked point that
     does not move)."""
     window = heights[start:]
-    reference = window[:, tracked] - window[:, tracked].mean()
-    result: list[float | None] = []
-    for j in range(window.shape[1]):
-        if len(window) < 3 or np.ptp(window[:, j]) < swing or np.ptp(reference) < swing:
-            result.append(None)
-            continue
-        own = window[:, j] - window[:, j].mean()
-        result.append(float(np.dot(own, reference) / np.sqrt(np.dot(own, own) * np.dot(reference, reference))))
-    return result
+    if len(window) < 3 or np.ptp(window[:, tracked]) < swing:
+        return [None] * window.shape[1]
+    return [float(np.corrcoef(window[:, j], window[:, tracked])[0, 1]) if np.ptp(window[:, j]) >= swing else None
+            for j in range(window.shape[1])]
+
+
+def lowest_phase(motion: dict) -> float | None:
+    """The lowest phase correlation of a tracked point other than the tracked one (< 0: some extremity moves
+    against it), or ``None`` when no other point moves by a swing."""
+    others = [c for j, c in enumerate(motion.get("phase_correlations", []))
+              if j != motion["tracked_point"] and c is not None]
+    return min(others) if others else None
 
 
 def _path_length(positions: np.ndarray) -> float:
@@ -158,19 +161,18 @@ def classify(times, points, plane: float, thickness: float, criteria: MotionCrit
     # After the curl-up (or from the first move): do the extremities move together or against each other?
     oscillation_start = turns[1] if curl is not None and len(turns) > 1 else (turns[0] if turns else 0)
     phase = phases(heights, tracked, oscillation_start, criteria.swing)
-    others = [(j, c) for j, c in enumerate(phase) if j != tracked and c is not None]
+    lowest = lowest_phase({"phase_correlations": phase, "tracked_point": tracked})
     if not at_rest:
         if cycles >= 1:
             moving = f"{cycles} fall-and-rise cycle(s), still moving at the end"
-            against = [j for j, c in others if c < 0.0]
-            if not others:
+            against = [j for j, c in enumerate(phase) if j != tracked and c is not None and c < 0.0]
+            if lowest is None:
                 kind, why = "rocking", (f"{moving}; only the tracked point moves by a swing, so rocking about a "
                                         "contact line is not told from curling and flattening in place")
             elif against:
                 kind, why = "rocking", (f"{moving}; point(s) {', '.join(map(str, against))} fall as the tracked "
                                         "point rises: the film tips from one extremity to another")
             else:
-                lowest = min(c for _, c in others)
                 kind, why = "breathing", (f"{moving}; every moving point rises and falls with the tracked one "
                                           f"(correlations ≥ {lowest:.2f}): the film curls and flattens in place, "
                                           "it does not rock about a contact line")
