@@ -139,18 +139,20 @@ for case in CASES:
 # ## The outcomes
 
 if rank0:
-    print("| shape | temperature | control | motion | cycles | phase | forward tip speed mm/s | lift mm | "
-          "film time s | wall s | swings mm |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| shape | temperature | control | motion | cycles | phase | centre of pressure x mm | "
+          "forward tip speed mm/s | lift mm | film time s | wall s | swings mm |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for (shape, model, control), r in results.items():
         m = r.motion
         speed = m["forward_tip_speed_mm_s"]
         swings = " ".join(f"{w:+.1f}" for w in m.get("swings_mm", []))
         lowest = lcfilm.motion.lowest_phase(m)  # < 0: an extremity moves against the tracked one (a rock)
         phase = "—" if lowest is None else f"{lowest:+.2f}"
+        pressure = m.get("contact_center_range_mm")  # where the plate pushed after the curl-up
+        travel = "—" if pressure is None else f"{pressure[0][0]:.1f}–{pressure[0][1]:.1f}"
         print(f"| {shape} | {model} | {control or '—'} | {m['classification']} | {m['cycles']} | {phase} | "
-              f"{'—' if speed is None else f'{speed:.1f}'} | {m['lift_max_mm']:.3f} | {m['duration_s']:.4g} | "
-              f"{r.wall_time_s:.0f} | {swings} |")
+              f"{travel} | {'—' if speed is None else f'{speed:.1f}'} | {m['lift_max_mm']:.3f} | "
+              f"{m['duration_s']:.4g} | {r.wall_time_s:.0f} | {swings} |")
 
 # ## Tip heights against time
 #
@@ -174,20 +176,26 @@ if rank0:
 # ## Rock or breathe?
 #
 # The seed's triangle rocks from tip to base: one end rises as the other
-# falls. Plotting the apex and a base corner together shows which the
-# model's triangle does (`motion`'s phase measures the same).
+# falls, and the part that touches the plate moves from one end towards the
+# other. Plotting the apex and a base corner together, and the centre of
+# pressure (where on the film the plate pushes, its distance from the
+# base), shows which the model's triangle does (`motion`'s phase and
+# `contact_center_range_mm` measure the same).
 
 case = ("triangle", "heat-exchange", "")
 if rank0 and case in results:
     r = results[case]
-    fig, ax = plt.subplots(figsize=(7, 3.2))
+    fig, (ax, below) = plt.subplots(2, 1, figsize=(7, 4.8), sharex=True, gridspec_kw={"height_ratios": (2, 1)})
     t = [s["time"] * 1e3 for s in r.steps]
     for index, label in ((1, "apex"), (0, "base corner")):
         ax.plot(t, [s["markers"][index][2] - 0.01 for s in r.steps], label=label)
-    ax.set_xlabel("time (ms)")
     ax.set_ylabel("height above the plate (mm)")
     ax.set_title(f"{r.scene.name}: {r.motion['classification']}", fontsize=9)
     ax.legend(fontsize=8)
+    below.plot(t, [s["contact_center"][0] if s.get("contact_center") else float("nan") for s in r.steps], "k")
+    below.set_ylim(0.0, triangle.geometry.vertices[1][0])  # from the base (x = 0) to the apex
+    below.set_ylabel("centre of pressure\nfrom the base (mm)", fontsize=8)
+    below.set_xlabel("time (ms)")
     fig.tight_layout()
     fig.savefig(output / "hot_plate_triangle_tips.png", dpi=100)
     print(f"wrote {output / 'hot_plate_triangle_tips.png'}")

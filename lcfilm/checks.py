@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .heat_exchange import time_constants
 from .scene import Scene, SceneError
 
 SMALL_STRAIN_LIMIT = 0.10
@@ -67,4 +68,22 @@ def scene_warnings(scene: Scene) -> list[str]:
                         f"beyond the small-strain regime of this model ({100 * SMALL_STRAIN_LIMIT:.0f} %): the "
                         "strain measure and St Venant–Kirchhoff's compression behaviour then change the answer as "
                         "much as the data do")
+    warnings += _heat_exchange_warnings(scene)
     return warnings
+
+
+def _heat_exchange_warnings(scene: Scene) -> list[str]:
+    """A heat-exchange run shorter than a lifted film's cooling time in the air: its lifted parts are then
+    still near their initial temperature at the end (the seed's rocking triangle had its tips at 33 °C)."""
+    if scene.temperature.kind != "heat-exchange" or scene.dynamics is None:
+        return []
+    density = min(scene.ply_material(i).density for i in range(len(scene.plies)))
+    touching, in_air = time_constants(scene.temperature, density, scene.geometry.thickness.minimum())
+    if scene.dynamics.end_time >= in_air:
+        return []
+    cooled = 1.0 - np.exp(-scene.dynamics.end_time / in_air)
+    return [f"dynamics.end_time = {scene.dynamics.end_time:.4g} s is shorter than the lifted film's cooling time in "
+            f"the air, ρ c h / h_air = {in_air:.3g} s (the part on the plate follows the plate in {touching:.3g} s): a "
+            f"lifted part cools by at most {100 * cooled:.2g} % of its difference from the air's temperature "
+            f"({scene.temperature.air:.4g} °C) by the end, so the motion is the film's answer to its first heating, "
+            "not to a thermal gradient the lifted parts have had time to take"]

@@ -177,6 +177,10 @@ def cmd_classify(args) -> int:
     say(f"  {motion['cycles']} cycle(s); lift {motion['lift_max_mm']:.3g} mm; forward tip speed "
         + ("—" if speed is None else f"{speed:.3g} mm/s") + "; swings (mm) "
         + " ".join(f"{w:+.2f}" for w in motion["swings_mm"]))
+    pressure = motion.get("contact_center_range_mm")
+    if pressure is not None:
+        say(f"  centre of pressure after the curl-up: x {pressure[0][0]:.3g}–{pressure[0][1]:.3g} mm, "
+            f"y {pressure[1][0]:.3g}–{pressure[1][1]:.3g} mm (reference plane)")
     return 0
 
 

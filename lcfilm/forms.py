@@ -226,7 +226,17 @@ class FilmProblem:
                   for name, form in self._term_forms.items()}
         if self.scene.contact is not None:
             values["penetration_ratio"] = self.penetration_ratio()
+            values["contact_center"] = self._contact_center(values.pop("contact_moment_x"),
+                                                            values.pop("contact_moment_y"), values["contact_force"])
         return values
+
+    def _contact_center(self, moment_x: float, moment_y: float, force: float) -> list[float] | None:
+        """The centre of pressure (x, y), mm in the reference plane: where on the film the plate's push acts
+        (``None`` off the plate). It lies under the centre of mass of a film at rest; a film rocking from
+        one end to the other carries it along. The half model's lies on its mirror plane, y = 0."""
+        if force <= 0.0:
+            return None
+        return [moment_x / force, 0.0 if self.disc.model == "half" else moment_y / force]
 
     def penetration_ratio(self) -> float:
         """The largest penetration of the plate over the displacement's nodes, per local thickness (the at-rest

@@ -25,6 +25,15 @@ FILM_COEFFICIENT = 1.0e-3  # W/(m² K) → N/(mm s K)
 LENGTH = 1.0e3  # m → mm
 
 
+def time_constants(programme, density: float, thickness: float) -> tuple[float, float]:
+    """(touching, in the air) s: how fast a film of ``density`` (tonne/mm³) and ``thickness`` (mm) follows the
+    plate where it lies on it, ρ c h / (k_air/g0 + h_air), and cools once lifted far from it, ρ c h / h_air."""
+    capacity = density * programme.specific_heat * SPECIFIC_HEAT * thickness
+    air = programme.air_film_coefficient * FILM_COEFFICIENT
+    touching = programme.air_conductivity * CONDUCTIVITY / (programme.air_gap * LENGTH)
+    return capacity / (touching + air), capacity / air
+
+
 class HeatExchange:
     """The per-cell temperatures of a ``heat-exchange`` scene and their exact step."""
 

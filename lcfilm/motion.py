@@ -17,6 +17,10 @@ else the centerline's tip), with thresholds that are stated in the result:
   records, nor turned, over the last ``rest_window`` of the run, and *flat* when every one is within
   ``flat`` of the plate; *toppled flat* also needs the last move to have been a fall.
 
+- the *centre of pressure* (each step's ``contact_center``: the pressure-weighted mean of the touching
+  surface's reference points) is where on the film the plate pushes; its range after the curl-up is
+  reported: a rock from tip to base carries it from one end towards the other, a film curling in place
+  keeps it near the centre of mass (it is not part of the classification: a reading beside the phase);
 - the *phase* of every other tracked point that moves by a swing after the curl-up is the correlation of its
   height with the tracked point's there: a film that rocks about a contact line lifts one extremity as
   it lowers another (a negative correlation: the seed's "rocking from tip to base"); a film that curls
@@ -113,11 +117,23 @@ def _path_length(positions: np.ndarray) -> float:
     return float(np.sum(np.linalg.norm(np.diff(positions, axis=0), axis=1)))
 
 
+def contact_range(centers, start: int) -> list[list[float]] | None:
+    """The centre of pressure's [[x min, x max], [y min, y max]] (mm, reference plane) from index ``start``
+    on, over the records where the film touches (``centers`` (n, 2), NaN off the plate); ``None`` if it
+    never does there."""
+    window = np.asarray(centers, dtype=float)[start:]
+    window = window[~np.isnan(window).any(axis=1)]
+    if not len(window):
+        return None
+    return [[float(window[:, k].min()), float(window[:, k].max())] for k in range(2)]
+
+
 def classify(times, points, plane: float, thickness: float, criteria: MotionCriteria,
-             finished: bool = True) -> dict:
+             finished: bool = True, contact_centers=None) -> dict:
     """``times`` (n,) s and ``points`` (n, m, 3) mm: the tracked points' mid-thickness positions.
     ``finished``: the run reached its end time (one that failed or was interrupted is ``rocking`` or
-    ``unresolved``: it has no final state)."""
+    ``unresolved``: it has no final state). ``contact_centers`` (n, 2), optional: the centre of pressure
+    (NaN off the plate), whose range after the curl-up is reported."""
     t = np.asarray(times, dtype=float)
     require(t.ndim == 1 and len(t) >= 2, "motion.times", f"expected at least two recorded times, got {t.shape}")
     require(bool(np.all(np.diff(t) > 0.0)), "motion.times", "expected strictly increasing times")
@@ -206,6 +222,10 @@ def classify(times, points, plane: float, thickness: float, criteria: MotionCrit
         # Each point's height correlated with the tracked point's after the curl-up (None: it moves by less than
         # a swing there): negative for a rock about a contact line, all positive for curling in place.
         "phase_correlations": phase,
+        # Where the plate's push acted on the film after the curl-up: a rock from one end to the other carries
+        # the centre of pressure across the film, curling in place keeps it near the centre of mass.
+        "contact_center_range_mm": (contact_range(contact_centers, oscillation_start)
+                                    if contact_centers is not None else None),
         "duration_s": float(t[-1] - t[0]),
         "criteria": {"swing_mm": criteria.swing, "flat_mm": criteria.flat, "rest_speed_mm_s": criteria.rest_speed,
                      "rest_window": criteria.rest_window},
@@ -219,7 +239,8 @@ def describe_motion(scene, steps: list[dict], finished: bool = True) -> dict | N
     key = "markers" if scene.output.markers else "tip"
     points = [s[key] for s in steps]
     criteria = MotionCriteria.for_film(scene.geometry.area(), scene.geometry.thickness.minimum())
+    centers = [s.get("contact_center") or (np.nan, np.nan) for s in steps]
     motion = classify([s["time"] for s in steps], points, scene.contact.plane, scene.geometry.thickness.minimum(),
-                      criteria, finished)
+                      criteria, finished, contact_centers=centers)
     motion["points"] = key
     return motion

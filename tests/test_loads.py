@@ -137,6 +137,22 @@ def test_film_lying_on_the_plate_carries_its_weight(points, tmp_path):
     assert float(rows[0]["contact_force"]) == 0.0  # step 0: the unloaded reference
 
 
+def test_the_plate_pushes_a_lying_triangle_through_its_centre_of_mass():
+    # The half model of an equilateral triangle (apex at +x): at rest, the plate's push balances the weight's
+    # moment, so the centre of pressure lies under the centroid, a third of the way from the base to the apex.
+    apex = 15.0 * 3.0**0.5
+    scene = _scene(LYING_DISK.replace('shape = "disk"\nradius = 3.0', f'shape = "polygon"\nvertices = '
+                                      f'[[0.0, -15.0], [{apex}, 0.0], [0.0, 15.0]]').replace(
+        "markers = [[0.0, 0.0], [2.5, 0.0]]", "markers = [[0.0, 15.0]]"))
+    assert scene.geometry.shape == "polygon"
+    result = solve(scene)
+    assert result.completed, result.message
+    assert result.problem.disc.model == "half"
+    assert result.final["contact_force"] == pytest.approx(result.final["weight"], rel=1e-6)
+    assert result.final["contact_center"] == pytest.approx([apex / 3.0, 0.0], abs=1e-6 * apex)
+    assert result.steps[0]["contact_center"] is None  # the unloaded reference touches nowhere
+
+
 def test_heavy_elastica_lifts_its_ends(elastica):
     scene, result = elastica
     assert result.completed, result.message
@@ -171,7 +187,7 @@ def test_loads_on_two_ranks(elastica, write_scene, tmp_path):
             reference = solve(_scene(text)).final
         else:
             reference = reference.final
-        for key in ("contact_force", "weight", "gravity_energy", "energy"):
+        for key in ("contact_force", "weight", "gravity_energy", "energy", "contact_center"):
             assert final[key] == pytest.approx(reference[key], rel=1e-6), key
         assert np.allclose(final["tip"], reference["tip"], rtol=0, atol=1e-7)  # Newton tolerance
 

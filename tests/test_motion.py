@@ -67,6 +67,24 @@ def test_extremities_that_rise_and_fall_together_breathe():
     assert alone["classification"] == "rocking" and "not told" in alone["reason"]
 
 
+def test_the_centre_of_pressure_is_ranged_after_the_curl_up_where_the_film_touches():
+    period = 0.2  # s
+    t = np.linspace(0.0, 3.25 * period, 3251)
+    h = 4.0 * (1.0 - np.cos(2.0 * np.pi * t / period))
+    # The centre of pressure sits at x = 12 during the curl-up, then travels 10 → 6 mm and back with the rock;
+    # the film lets go of the plate (NaN) while it is below 6.5 mm (sampled every 8 µm of x there).
+    x = np.where(t < 0.5 * period, 12.0, 8.0 + 2.0 * np.cos(2.0 * np.pi * t / period))
+    centers = np.column_stack([x, 0.5 * np.ones_like(t)])
+    centers[x < 6.5] = np.nan
+    motion = classify(t, _points(t, h, 1.6 - 0.1 * h), 0.0, H, CRITERIA, contact_centers=centers)
+    (x_low, x_high), (y_low, y_high) = motion["contact_center_range_mm"]
+    assert x_low == pytest.approx(6.5, abs=0.01) and x_high == pytest.approx(10.0, abs=1e-9)  # not the 12
+    assert y_low == y_high == 0.5
+    assert classify(t, _points(t, h), 0.0, H, CRITERIA)["contact_center_range_mm"] is None  # not given
+    off = classify(t, _points(t, h), 0.0, H, CRITERIA, contact_centers=np.full((len(t), 2), np.nan))
+    assert off["contact_center_range_mm"] is None  # never on the plate
+
+
 def test_a_curved_path_counts_its_length():
     t = np.linspace(0.0, 1.0, 1001)
     h = 3.0 * (1.0 - np.cos(2.0 * np.pi * t))

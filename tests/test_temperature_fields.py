@@ -14,6 +14,7 @@ from conftest import lcfilm_command, run_cli
 from test_dynamics import _wait_and_kill
 
 from lcfilm.api import solve
+from lcfilm.heat_exchange import time_constants
 from lcfilm.models import choose
 from lcfilm.scene import Director, Geometry, Ply, Scene, SceneError, Temperature, Thickness, scene_from_dict
 from lcfilm.scene_loads import Dynamics
@@ -258,6 +259,12 @@ def test_heat_exchange_of_a_film_lying_on_the_plate_approaches_it_exponentially(
     for key in ("temperature_min", "temperature_max"):
         assert np.allclose([s[key] for s in result.steps], expected, rtol=0, atol=1e-9)
     assert result.steps[-1]["temperature_min"] > 69.8  # 7 τ
+    # Its time constants, and the warning that 0.05 s is far shorter than a lifted film's cooling in the air.
+    touching, in_air = time_constants(result.scene.temperature, 1.2e-9, 0.02)
+    assert touching == pytest.approx(1200.0 * 1500.0 * 20e-6 / (0.026 / 5e-6 + 10.0), rel=1e-12)
+    assert in_air == pytest.approx(1200.0 * 1500.0 * 20e-6 / 10.0, rel=1e-12)  # 3.6 s
+    assert [w for w in result.warnings if "cooling time in the air, ρ c h / h_air = 3.6 s" in w
+            and "at most 1.4 %" in w]  # 1 − exp(−0.05/3.6)
 
 
 def test_heat_exchange_of_a_film_held_at_a_gap_settles_on_its_steady_profile(write_scene, tmp_path):
@@ -272,6 +279,7 @@ def test_heat_exchange_of_a_film_held_at_a_gap_settles_on_its_steady_profile(wri
                        atol=1e-9)
     H = 0.026 / (0.2e-3 + 5e-6)
     assert result.steps[-1]["temperature_min"] == pytest.approx((H * 70.0 + 250.0) / (H + 10.0), abs=1e-4)
+    assert not [w for w in result.warnings if "cooling time" in w]  # 5 s: longer than the 3.6 s
     # Two ranks (the faces' nodes gathered from both): the same temperatures.
     completed = run_cli("run", str(write_scene(text, "gap.toml")), "--out", str(tmp_path / "two"), mpi=2)
     assert completed.returncode == 0, completed.stderr[-2000:]

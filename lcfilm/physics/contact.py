@@ -148,7 +148,13 @@ class PlateContact:
         return {"contact_energy": self.c.energy_factor * self._potential() * self.c.ds}
 
     def quantities(self) -> dict:
+        c = self.c
         touching = ufl.conditional(ufl.gt(self._depth(), 0.0), 1.0, 0.0)
-        return {"contact_force": self.c.energy_factor * self.pressure() * self.c.ds,
-                "contact_area": self.c.energy_factor * touching * self.c.ds}
+        # The pressure's first moments about the reference origin: with the force, the centre of pressure, the
+        # material point of the film the plate's push acts through (FilmProblem.term_values).
+        reference = c.kin.vector(ufl.SpatialCoordinate(c.u.function_space.mesh))
+        return {"contact_force": c.energy_factor * self.pressure() * c.ds,
+                "contact_area": c.energy_factor * touching * c.ds,
+                "contact_moment_x": c.energy_factor * reference[0] * self.pressure() * c.ds,
+                "contact_moment_y": c.energy_factor * reference[1] * self.pressure() * c.ds}
 
