@@ -3,7 +3,9 @@
 Written every ``output.checkpoint_every`` steps (and at the start) into ``DIR/checkpoint/``: each rank
 saves its arrays under a new index, then rank 0 replaces ``checkpoint.json`` atomically and removes the
 previous index's files, so a run killed at any instant leaves one complete checkpoint. A resumed run
-needs the same number of ranks (the arrays are each rank's own part of the vectors).
+needs the same number of ranks (the arrays are each rank's own part of the vectors) and the same scene,
+but for ``dynamics.end_time``: resumed with a later end time, a run (finished or not) goes on from its
+last checkpoint to the new end, so a run found too short is extended rather than run again.
 """
 
 from __future__ import annotations
@@ -29,16 +31,22 @@ class CheckpointError(RuntimeError):
     """A checkpoint that cannot be resumed here (missing, other ranks, another scene)."""
 
 
+EXTENSIBLE = {("Dynamics", "end_time")}  # (dataclass, field) a resumed run may change
+
+
 def scene_fingerprint(scene) -> str:
-    """A digest of the scene's dataclasses: a resumed run must solve the scene it was started with.
-    A callable counts by its qualified name and source (its repr holds an address that changes)."""
+    """A digest of the scene's dataclasses but the ``EXTENSIBLE`` fields: a resumed run must solve the scene it
+    was started with. A callable counts by its qualified name and source (its repr holds an address that
+    changes)."""
     return hashlib.sha256(_describe(scene).encode()).hexdigest()[:16]
 
 
 def _describe(value) -> str:
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        inner = ", ".join(f"{f.name}={_describe(getattr(value, f.name))}" for f in dataclasses.fields(value))
-        return f"{type(value).__name__}({inner})"
+        kind = type(value).__name__
+        inner = ", ".join(f"{f.name}={_describe(getattr(value, f.name))}" for f in dataclasses.fields(value)
+                          if (kind, f.name) not in EXTENSIBLE)
+        return f"{kind}({inner})"
     if isinstance(value, (tuple, list)):
         return "(" + ", ".join(_describe(v) for v in value) + ")"
     if callable(value):
@@ -90,6 +98,10 @@ def read(directory: Path, comm: MPI.Comm, scene) -> tuple[dict, list[dict]]:
     if meta["scene"] != scene_fingerprint(scene):
         raise CheckpointError(f"{directory}: the checkpoint is of another scene (the scene file changed, or lcfilm's "
                               "scene settings did: a checkpoint of an older version cannot be resumed)")
+    if meta["time"] >= scene.dynamics.end_time * (1.0 - 1e-12):  # the time stepper's own end test
+        raise CheckpointError(f"{directory}: its last checkpoint is at t = {meta['time']:.6g} s, not before "
+                              f"dynamics.end_time = {scene.dynamics.end_time:.6g} s: set a later end_time to "
+                              "extend the run")
     with np.load(folder / f"state-{meta['index']:06d}-rank{comm.rank}.npz") as data:
         state = {k: data[k].copy() for k in ARRAYS + OPTIONAL if k in data}
     state["time"], state["step"] = meta["time"], meta["time_step"]

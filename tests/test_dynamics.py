@@ -304,6 +304,25 @@ def test_friction_slides_or_sticks_as_coulomb_says(write_scene, tmp_path):
     assert steps[-1]["markers"][0][0] - 5.0 == pytest.approx(motion[0.3][1][-1], abs=1e-5)
 
 
+def test_a_finished_run_resumed_with_a_later_end_time_goes_on_to_it(tmp_path):
+    # Fixed steps of 0.2 ms: the first run ends on its 100th step, where it checkpointed, and its extension
+    # to 0.04 s takes the steps an uninterrupted run to 0.04 s takes, to the same answer.
+    assert "max_step = 2e-4" in RESUMED and "end_time = 0.04" in RESUMED
+    full = solve(_scene(RESUMED))
+    out = tmp_path / "extended"
+    short = solve(_scene(RESUMED.replace("end_time = 0.04", "end_time = 0.02")), out=out)
+    assert short.completed and short.final["time"] == pytest.approx(0.02, rel=1e-12)
+    with pytest.raises(CheckpointError, match="set a later end_time"):  # nothing left to do at the same end
+        solve(short.scene, out=out, resume=True)
+    extended = solve(_scene(RESUMED), out=out, resume=True)
+    assert extended.completed, extended.message
+    assert [s["time"] for s in extended.steps] == pytest.approx([s["time"] for s in full.steps], rel=0, abs=1e-12)
+    assert np.allclose([s["markers"] for s in extended.steps], [s["markers"] for s in full.steps], rtol=0, atol=1e-8)
+    with pytest.raises(CheckpointError, match="another scene"):  # anything but the end time must match
+        solve(_scene(RESUMED.replace("end_time = 0.04", "end_time = 0.06").replace("plane = -0.5", "plane = -0.4")),
+              out=out, resume=True)
+
+
 def _kill_session(session: int) -> None:
     """SIGKILL every process of a session. Open MPI 5 (Debian 13) starts each rank in a process group of its
     own, so killing mpirun's group left a rank running, busy-waiting on its lost peer, through the rest of
