@@ -193,6 +193,10 @@ if rank0 and case in results:
     ax.set_title(f"{r.scene.name}: {r.motion['classification']}", fontsize=9)
     ax.legend(fontsize=8)
     below.plot(t, [s["contact_center"][0] if s.get("contact_center") else float("nan") for s in r.steps], "k")
+    centroid = sum(x for x, _ in triangle.geometry.vertices) / 3.0  # where a film lying flat is pushed
+    below.axhline(centroid, color="0.6", linestyle="--", linewidth=1.0)
+    below.annotate("centroid", (t[-1], centroid), textcoords="offset points", xytext=(-4, 3), ha="right",
+                   fontsize=7, color="0.4")
     below.set_ylim(0.0, triangle.geometry.vertices[1][0])  # from the base (x = 0) to the apex
     below.set_ylabel("centre of pressure\nfrom the base (mm)", fontsize=8)
     below.set_xlabel("time (ms)")

@@ -299,13 +299,17 @@ def _penetration_warning(result: Result) -> None:
     """Say so when the penalty let the film sink into the plate beyond its bound."""
     worst = max((r.get("penetration_ratio", 0.0) for r in result.steps), default=0.0)
     if worst > PENETRATION_BOUND:
-        # Measured on the hot-plate films: the deepest nodes are corners a film stands on, outside the contact
-        # facets' quadrature points (the turned-over triangle's apex tip 1.1 h down, its contact force its weight).
+        # Measured on the hot-plate films: on Gauss points the deepest nodes are corners a film stands on (the
+        # turned-over triangle's apex tip 1.1 h down); on Lobatto's, a contact line narrower than a cell.
+        if result.scene.contact.points == "gauss":
+            remedy = ("the contact holds at the facets' interior points, so a corner the film stands on goes "
+                      "through: contact.points = 'lobatto' holds the corners too; a higher fidelity or a stiffer "
+                      "contact.penalty are the other things to try")
+        else:
+            remedy = ("a contact patch or line narrower than a cell is under-resolved: a higher fidelity (or "
+                      "model.size) or a stiffer contact.penalty are the things to try")
         message = (f"the film penetrates the plate by up to {worst:.3g} of its thickness (bound "
-                   f"{PENETRATION_BOUND:g}): where it stands on a corner or a small patch the contact is "
-                   "under-resolved (the contact holds at the facets' quadrature points, not at their corners): "
-                   "contact.points = 'lobatto' holds the corners too; a higher fidelity or a stiffer "
-                   "contact.penalty are the other things to try")
+                   f"{PENETRATION_BOUND:g}): {remedy}")
         result.warnings.append(message)
         logger.warning("warning: %s", message)
 

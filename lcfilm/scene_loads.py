@@ -33,16 +33,19 @@ class Contact:
     (N/mm³; "auto" scales it from the film's through-thickness stiffness, see physics.contact). ``friction``
     μ > 0 (with [dynamics]): regularised Coulomb friction, the full μ p resisting slip faster than
     ``slip_speed`` (mm/s); slower slip is resisted in proportion (a sticking film creeps at about that speed).
-    ``points``: where on each surface facet the plate pushes, ``gauss`` (interior points) or ``lobatto``
-    (Gauss–Lobatto points, which include the facet's edges and corners: a film standing on a corner is held
-    there, measured: the turned-over hot-plate triangle's apex sank 0.77 h in 15 ms with gauss, 0.024 h with
-    lobatto, for 1.23× the wall time: 45 steps against 27)."""
+    ``points``: where on each surface facet the plate pushes, ``lobatto`` (Gauss–Lobatto points, which
+    include the facet's edges and corners, the default) or ``gauss`` (interior points only). A corner
+    outside every contact point goes through the plate, measured with gauss: the turned-over hot-plate
+    triangle's apex sank 0.77 h in 15 ms (0.024 h with lobatto, for 1.23× the wall time), the triangle
+    on the rule's 8.4 h, and the heat-exchange triangle whose apex came down (h_air = 30 W/m²K) 6.3 h. A
+    contact line narrower than a cell is resolved by neither (0.38 h gauss, 0.56 h lobatto, the same
+    motion)."""
 
     plane: float = 0.0
     friction: float = 0.0
     penalty: float | str = "auto"
     slip_speed: float = 0.1
-    points: str = "gauss"
+    points: str = "lobatto"
 
     def __post_init__(self):
         finite(self.plane, "contact.plane")

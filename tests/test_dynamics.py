@@ -415,8 +415,9 @@ def test_resume_refuses_what_it_cannot_continue(tmp_path, write_scene):
     with pytest.raises(CheckpointError, match="no checkpoint"):
         solve(scene, out=tmp_path / "empty", resume=True)
     solve(scene, out=tmp_path / "done")
-    with pytest.raises(CheckpointError, match="another scene"):
-        solve(_scene(DROPPED.format(end_time=0.004)), out=tmp_path / "done", resume=True)
+    with pytest.raises(CheckpointError, match="another scene"):  # a later end time alone would extend it
+        solve(_scene(DROPPED.format(end_time=0.004).replace("time_step = 2e-4", "time_step = 1e-4")),
+              out=tmp_path / "done", resume=True)
     completed = run_cli("run", "--resume", str(tmp_path / "nothing"))
     assert completed.returncode == 2 and "run.json" in completed.stderr
 
