@@ -37,7 +37,7 @@ class Contact:
     include the facet's edges and corners, the default) or ``gauss`` (interior points only). A corner
     outside every contact point goes through the plate, measured with gauss: the turned-over hot-plate
     triangle's apex sank 0.77 h in 15 ms (0.024 h with lobatto, for 1.23× the wall time), the triangle
-    on the rule's 8.4 h, and the heat-exchange triangle whose apex came down (h_air = 30 W/m²K) 6.3 h. A
+    on the rule's 8.4 h, and the heat-exchange triangle whose apex came down (h_air = 30 W/m²K) 8 h. A
     contact line narrower than a cell is resolved by neither (0.38 h gauss, 0.56 h lobatto, the same
     motion)."""
 
