@@ -55,9 +55,14 @@ class Context:
         return self.kin.vector(w)
 
     @property
+    def reference_position(self):
+        """Reference position X as a 3-vector (the section's y is 0)."""
+        return self.kin.vector(ufl.SpatialCoordinate(self.u.function_space.mesh))
+
+    @property
     def position(self):
         """Deformed position X + u_{n+1} as a 3-vector (statics: X + u)."""
-        return self.kin.vector(ufl.SpatialCoordinate(self.u.function_space.mesh)) + self.kin.vector(self.u_end)
+        return self.reference_position + self.kin.vector(self.u_end)
 
 
 class Term(Protocol):

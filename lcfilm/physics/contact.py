@@ -152,7 +152,7 @@ class PlateContact:
         touching = ufl.conditional(ufl.gt(self._depth(), 0.0), 1.0, 0.0)
         # The pressure's first moments about the reference origin: with the force, the centre of pressure, the
         # material point of the film the plate's push acts through (FilmProblem.term_values).
-        reference = c.kin.vector(ufl.SpatialCoordinate(c.u.function_space.mesh))
+        reference = c.reference_position
         return {"contact_force": c.energy_factor * self.pressure() * c.ds,
                 "contact_area": c.energy_factor * touching * c.ds,
                 "contact_moment_x": c.energy_factor * reference[0] * self.pressure() * c.ds,
