@@ -122,8 +122,9 @@ if os.environ.get("LCFILM_HOT_PLATE_CASES"):
 # rises, and the final state. A film still moving is `rocking` when one
 # extremity falls as another rises (the seed's rock from tip to base) and
 # `breathing` when they all rise and fall together (it curls and flattens
-# in place). A run that ends while the film still moves with no cycle to
-# show is `unresolved`, with the reason.
+# in place); one whose swings have ended long before the end but that has
+# not come to rest is `settling`. A run that ends while the film still moves
+# with no cycle to show is `unresolved`, with the reason.
 
 results = {}
 for case in CASES:

@@ -26,7 +26,10 @@ else the centerline's tip), with thresholds that are stated in the result:
   it lowers another (a negative correlation: the seed's "rocking from tip to base"); a film that curls
   and flattens in place lifts and lowers them together (all positive).
 
-Classification: a film still moving at the end with at least one cycle is ``rocking`` (some point moves
+Classification: a film still moving at the end whose last turn lies further back than ``SETTLING`` times the
+longest swing before it took is ``settling`` (its swings have ended and it drifts towards a rest it has not
+reached: the run was too short for its final state, and the result says so); otherwise one with at least
+one cycle is ``rocking`` (some point moves
 against the tracked one, or only one point moves, so that the two cannot be told apart: the reason says
 which) or ``breathing`` (every moving point rises and falls with the tracked one); with no cycle to show
 it is ``unresolved`` (the run was too short to tell, and the result says so instead of guessing). A film
@@ -42,7 +45,11 @@ import numpy as np
 
 from ._validate import positive, require
 
-CLASSES = ("never lifted", "toppled flat", "at rest curled", "rocking", "breathing", "unresolved")
+CLASSES = ("never lifted", "toppled flat", "at rest curled", "rocking", "breathing", "settling", "unresolved")
+# A film whose last turn lies further back than this many times its longest earlier swing's duration is settling,
+# not swinging. The triangle on the plate, run to 1.5 s: swings of 40–80 ms to 0.4 s, then its apex sank for
+# 1.1 s without turning, still at 1.9 mm/s (above the rest speed) at the end; by 3 s it was at rest curled.
+SETTLING = 3.0
 
 
 @dataclass(frozen=True)
@@ -131,9 +138,9 @@ def contact_range(centers, start: int) -> list[list[float]] | None:
 def classify(times, points, plane: float, thickness: float, criteria: MotionCriteria,
              finished: bool = True, contact_centers=None) -> dict:
     """``times`` (n,) s and ``points`` (n, m, 3) mm: the tracked points' mid-thickness positions.
-    ``finished``: the run reached its end time (one that failed or was interrupted is ``rocking`` or
-    ``unresolved``: it has no final state). ``contact_centers`` (n, 2), optional: the centre of pressure
-    (NaN off the plate), whose range after the curl-up is reported."""
+    ``finished``: the run reached its end time (one that failed or was interrupted is ``rocking``,
+    ``breathing``, ``settling`` or ``unresolved``: it has no final state). ``contact_centers`` (n, 2),
+    optional: the centre of pressure (NaN off the plate), whose range after the curl-up is reported."""
     t = np.asarray(times, dtype=float)
     require(t.ndim == 1 and len(t) >= 2, "motion.times", f"expected at least two recorded times, got {t.shape}")
     require(bool(np.all(np.diff(t) > 0.0)), "motion.times", "expected strictly increasing times")
@@ -178,7 +185,18 @@ def classify(times, points, plane: float, thickness: float, criteria: MotionCrit
     oscillation_start = turns[1] if curl is not None and len(turns) > 1 else (turns[0] if turns else 0)
     phase = phases(heights, tracked, oscillation_start, criteria.swing)
     lowest = lowest_phase({"phase_correlations": phase, "tracked_point": tracked})
-    if not at_rest:
+    # The swings have ended when the last turn (the start of the move still going on) is long past.
+    quiet = float(t[-1] - t[turns[-2]]) if len(turns) >= 3 else 0.0
+    longest = max((float(t[b] - t[a]) for a, b in moves[:-1]), default=0.0)
+    settling = not at_rest and len(moves) >= 2 and quiet > SETTLING * longest  # finished or not: no final state
+    if settling:
+        heading = "sinking" if h[turns[-1]] < h[turns[-2]] else "rising"
+        kind, why = "settling", (f"{cycles} fall-and-rise cycle(s); its last turn was {quiet:.3g} s before the end, "
+                                 f"more than {SETTLING:g}× its longest earlier swing ({longest:.3g} s), and it still "
+                                 f"moves ({final_speed:.3g} mm/s over the last window, {heading}): the swings have "
+                                 "ended and the film comes to rest; run longer for its final state"
+                                 + ("" if finished else " (the run did not complete: resume it with a later end_time)"))
+    elif not at_rest:
         if cycles >= 1:
             moving = f"{cycles} fall-and-rise cycle(s), still moving at the end"
             against = [j for j, c in enumerate(phase) if j != tracked and c is not None and c < 0.0]

@@ -131,6 +131,25 @@ def test_a_run_cut_short_says_so():
     assert classify(t, _points(t, 4.0 * t), 0.0, H, CRITERIA)["classification"] == "unresolved"
 
 
+def test_a_film_whose_swings_have_ended_is_settling():
+    # It curls up and swings 0 ↔ 8 mm with swings of 50 ms to its peak at 0.45 s, then sinks at 3.8 mm/s
+    # without turning: faster than the rest speed, so it is not at rest, but its swings have ended.
+    def history(end):
+        t = np.linspace(0.0, end, int(round(end / 1e-3)) + 1)
+        return t, np.where(t <= 0.45, 4.0 * (1.0 - np.cos(2.0 * np.pi * t / 0.1)), 8.0 - 3.8 * (t - 0.45))
+    t, h = history(1.5)
+    motion = classify(t, _points(t, h, 0.1 * h), 0.0, H, CRITERIA)
+    assert motion["classification"] == "settling" and motion["cycles"] == 4
+    assert "1.05 s before the end" in motion["reason"] and "sinking" in motion["reason"]
+    assert "(0.05 s)" in motion["reason"]
+    # A run that stopped there is settling too (settling is no final state), and the reason says to go on.
+    stopped = classify(t, _points(t, h, 0.1 * h), 0.0, H, CRITERIA, finished=False)
+    assert stopped["classification"] == "settling" and "did not complete" in stopped["reason"]
+    # 0.1 s after its last turn (2× its swings) it is still swinging.
+    t, h = history(0.55)
+    assert classify(t, _points(t, h, 0.1 * h), 0.0, H, CRITERIA)["classification"] == "breathing"
+
+
 def test_a_film_back_where_it_was_is_not_at_rest():
     t = np.linspace(0.0, 1.0, 1001)
     h = 6.0 * np.minimum(t / 0.1, 1.0) + 2.0 * np.sin(2.0 * np.pi * t / 0.1) * (t > 0.2)  # ten wiggles a window
