@@ -47,6 +47,11 @@ class Result:
     stability: dict = field(default_factory=lambda: {"checked": False})  # stability.StabilityMonitor.describe()
     dynamics: dict | None = None  # a dynamic run's energy balance
     motion: dict | None = None  # a dynamic run on a plate: lifted, rocking, toppled, at rest (motion.py)
+    # A resumed run: the checkpoint it went on from ({step, time, wall_time_s}). Its wall_time_s then counts
+    # the checkpoint's too: what the steps cost, over every process that ran them (not the steps that a
+    # killed process took after its last checkpoint, which the resumed one repeats). None in a checkpoint
+    # written before lcfilm kept it; time_split is this process's alone.
+    resumed: dict | None = None
 
     @property
     def completed(self) -> bool:
@@ -62,7 +67,7 @@ class Result:
                 "dofs": self.dofs, "wall_time_s": self.wall_time_s, "model": self.discretisation,
                 "self_intersection": self.self_intersection, "warnings": self.warnings,
                 "stability": self.stability, "dynamics": self.dynamics, "motion": self.motion,
-                "time_split": self.time_split, "steps": self.steps,
+                "time_split": self.time_split, "resumed": self.resumed, "steps": self.steps,
                 "final": self.final}
 
 
@@ -142,6 +147,7 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     markers = Markers(film.mesh, scene.geometry.thickness, scene.output.markers, problem.kin,
                       mirror=disc.model == "half") if scene.output.markers else None
     restart = checkpoint.read(Path(out), comm, scene) if resume else None
+    earlier = (restart[0]["wall_time_s"] or 0.0) if restart else 0.0  # s the run had cost at its checkpoint
     writer = ResultsWriter(out, comm, problem, scene.output.vtk, markers=len(scene.output.markers),
                            resume_after=(restart[1][-1]["step"], restart[0]["time"]) if restart else None) \
         if out is not None else None
@@ -183,7 +189,7 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
             result.self_intersection = problem.temperature
             logger.warning("the film passes through itself at T = %.4g °C: the model has no self-contact, so "
                            "the shape beyond this point is not physical", problem.temperature)
-        result.wall_time_s = time.perf_counter() - tick
+        result.wall_time_s = earlier + time.perf_counter() - tick
         checkpointed = scene.dynamics is not None and outcome is not None and index % scene.output.checkpoint_every == 0
         if writer is not None:
             writer.write_history(result.steps[-1])
@@ -193,7 +199,7 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
             result.message = f"running: reached {_where(problem)}"
             writer.write_summary(result.summary())
             if checkpointed:
-                checkpoint.write(Path(out), comm, stepper.state(), result.steps, index, scene)
+                checkpoint.write(Path(out), comm, stepper.state(), result.steps, index, scene, result.wall_time_s)
         if checkpointed:
             # A run resumed from here starts on a new preconditioner: so does this one, and the two take the
             # same Newton path (with or without a results directory).
@@ -204,6 +210,8 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     else:
         stepper.restore(restart[0])
         result.steps = restart[1]
+        result.resumed = {"step": len(result.steps) - 1, "time": stepper.time,
+                          "wall_time_s": restart[0]["wall_time_s"]}
         result.shape = centerline.shape(problem.u)
         logger.info("resuming from step %d, t = %.6g s", len(result.steps) - 1, stepper.time)
     try:
@@ -213,7 +221,8 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
             if restart is None:
                 stepper.initial_acceleration()  # loads on from the first instant; the film starts at rest
                 if writer is not None:
-                    checkpoint.write(Path(out), comm, stepper.state(), result.steps, 0, scene)
+                    checkpoint.write(Path(out), comm, stepper.state(), result.steps, 0, scene,
+                                     time.perf_counter() - tick)
             outcome = stepper.run(on_step)
         else:
             outcome = LoadRamp(problem, solver, settings).run(on_step)  # gravity, a temperature field
@@ -228,7 +237,7 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
         result.status, result.message = "failed", f"stopped by an error: {error}"
         raise
     finally:
-        result.wall_time_s = time.perf_counter() - tick
+        result.wall_time_s = earlier + time.perf_counter() - tick
         result.time_split = solver.time_split()
         _penetration_warning(result)
         if problem.inertia is not None and len(result.steps) > 1:

@@ -58,7 +58,10 @@ def _describe(value) -> str:
     return repr(value)
 
 
-def write(directory: Path, comm: MPI.Comm, state: dict, records: list[dict], index: int, scene) -> None:
+def write(directory: Path, comm: MPI.Comm, state: dict, records: list[dict], index: int, scene,
+          wall_time_s: float = 0.0) -> None:
+    """Checkpoint ``state`` (``TimeStepper.state``) after step ``index``; ``wall_time_s``: what the run has cost
+    so far (carried on by a resumed run, whose own time adds to it)."""
     folder = Path(directory) / "checkpoint"
     if comm.rank == 0:
         folder.mkdir(parents=True, exist_ok=True)
@@ -68,7 +71,8 @@ def write(directory: Path, comm: MPI.Comm, state: dict, records: list[dict], ind
     comm.barrier()  # every rank's arrays are on disk before the index points at them
     if comm.rank == 0:
         meta = {"index": index, "ranks": comm.size, "time": state["time"], "time_step": state["step"],
-                "largest_step_error": state["largest_step_error"], "scene": scene_fingerprint(scene),
+                "largest_step_error": state["largest_step_error"], "wall_time_s": wall_time_s,
+                "scene": scene_fingerprint(scene),
                 "steps": records}
         write_json_atomic(folder / "checkpoint.json", meta)
         for old in folder.glob("state-*.npz"):
@@ -106,4 +110,5 @@ def read(directory: Path, comm: MPI.Comm, scene) -> tuple[dict, list[dict]]:
         state = {k: data[k].copy() for k in ARRAYS + OPTIONAL if k in data}
     state["time"], state["step"] = meta["time"], meta["time_step"]
     state["largest_step_error"] = meta["largest_step_error"]
+    state["wall_time_s"] = meta.get("wall_time_s")  # None in a checkpoint of stop 21's version
     return state, meta["steps"]

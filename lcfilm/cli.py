@@ -112,6 +112,9 @@ def cmd_run(args) -> int:
     at = f"t = {final.get('time', 0.0):.6g} s, " if scene.dynamics is not None else ""
     say(f"  DOFs {result.dofs}, {len(result.steps) - 1} steps, {result.wall_time_s:.1f} s on {MPI.COMM_WORLD.size} "
         f"rank(s); final {at}T = {final.get('temperature', float('nan')):.6g} °C, turns {final.get('turns', 0.0):.6g}")
+    if result.resumed is not None and result.resumed["wall_time_s"] is not None:
+        say(f"  resumed from step {result.resumed['step']} (t = {result.resumed['time']:.6g} s); "
+            f"{result.resumed['wall_time_s']:.1f} s of the time above were spent before it")
     if result.motion is not None:
         m = result.motion
         say(f"  motion: {m['classification']} ({m['reason']}); {m['cycles']} cycle(s), lift {m['lift_max_mm']:.3g} mm")

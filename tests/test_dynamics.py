@@ -316,6 +316,12 @@ def test_a_finished_run_resumed_with_a_later_end_time_goes_on_to_it(tmp_path):
         solve(short.scene, out=out, resume=True)
     extended = solve(_scene(RESUMED), out=out, resume=True)
     assert extended.completed, extended.message
+    # Its cost is the whole run's: the first run's to its last checkpoint (its 100th step), and the extension's.
+    resumed = extended.summary()["resumed"]
+    assert resumed["step"] == 100 and resumed["time"] == pytest.approx(0.02, rel=1e-12)
+    assert 0.0 < resumed["wall_time_s"] <= short.wall_time_s < extended.wall_time_s
+    assert extended.wall_time_s > resumed["wall_time_s"] + sum(s["step_wall_time_s"] for s in extended.steps[101:])
+    assert short.summary()["resumed"] is None
     assert [s["time"] for s in extended.steps] == pytest.approx([s["time"] for s in full.steps], rel=0, abs=1e-12)
     assert np.allclose([s["markers"] for s in extended.steps], [s["markers"] for s in full.steps], rtol=0, atol=1e-8)
     with pytest.raises(CheckpointError, match="another scene"):  # anything but the end time must match
@@ -378,6 +384,7 @@ def test_killed_run_resumes_to_the_same_answer(ranks, write_scene, tmp_path):
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     a = json.loads((full / "summary.json").read_text())
     b = json.loads((part / "summary.json").read_text())
+    assert b["resumed"]["step"] == checkpointed and f"resumed from step {checkpointed}" in resumed.stdout
     assert len(a["steps"]) == len(b["steps"])
     if ranks == 1:  # a finished run: what its summary says; the step error estimate carried by the checkpoint
         classified = run_cli("classify", str(full), "--json")
