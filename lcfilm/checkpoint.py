@@ -110,5 +110,5 @@ def read(directory: Path, comm: MPI.Comm, scene) -> tuple[dict, list[dict]]:
         state = {k: data[k].copy() for k in ARRAYS + OPTIONAL if k in data}
     state["time"], state["step"] = meta["time"], meta["time_step"]
     state["largest_step_error"] = meta["largest_step_error"]
-    state["wall_time_s"] = meta.get("wall_time_s")  # None in a checkpoint of stop 21's version
+    state["wall_time_s"] = meta.get("wall_time_s")  # None in one written before lcfilm kept it
     return state, meta["steps"]

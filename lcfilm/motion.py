@@ -47,8 +47,9 @@ from ._validate import positive, require
 
 CLASSES = ("never lifted", "toppled flat", "at rest curled", "rocking", "breathing", "settling", "unresolved")
 # A film whose last turn lies further back than this many times its longest earlier swing's duration is settling,
-# not swinging. The triangle on the plate, run to 1.5 s: swings of 40–80 ms to 0.4 s, then its apex sank for
-# 1.1 s without turning, still at 1.9 mm/s (above the rest speed) at the end; by 3 s it was at rest curled.
+# not swinging. The heat-exchange triangle on the plate, run to 1.5 s: swings of 21–36 ms until 0.29 s, then its
+# apex sank for 1.2 s without turning, still at 1.9 mm/s (above the rest speed) at the end; by 3 s it was at rest
+# curled.
 SETTLING = 3.0
 
 
