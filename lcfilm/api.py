@@ -18,7 +18,7 @@ from .dynamics import TimeStepper
 from .forms import FilmProblem
 from .mesh import MeshSpec, build_mesh
 from .metrics import Centerline, CenterlineShape, Markers, MidSurface, centerline_self_contact, describe_shape
-from .motion import describe_motion
+from .motion import describe_motion, motion_inputs
 from .output import ResultsWriter, versions
 from .scene import Scene
 from .solver import NewtonSolver
@@ -67,6 +67,7 @@ class Result:
                 "dofs": self.dofs, "wall_time_s": self.wall_time_s, "model": self.discretisation,
                 "self_intersection": self.self_intersection, "warnings": self.warnings,
                 "stability": self.stability, "dynamics": self.dynamics, "motion": self.motion,
+                "motion_inputs": motion_inputs(self.scene),
                 "time_split": self.time_split, "resumed": self.resumed, "steps": self.steps,
                 "final": self.final}
 

@@ -146,25 +146,33 @@ def cmd_plot(args) -> int:
 def cmd_classify(args) -> int:
     """The motion of a dynamic run on a plate, from the steps its summary.json holds: a finished run's (what
     its summary says), or one still running, stopped or killed, as far as it got (no final state then). The
-    thresholds come from the scene file run.json names, read as it is now (a warning if it changed)."""
-    from .motion import describe_motion
+    thresholds come from the scene file run.json names, read as it is now (a warning if it changed); a
+    directory that ``lcfilm.solve(scene, out=DIR)`` wrote has no run.json, and its summary's
+    ``motion_inputs`` (the thresholds the run was classified with) serve instead."""
+    from .motion import classify_steps, describe_motion
 
     results = Path(args.results)
     try:
-        made = json.loads((results / RUN_FILE).read_text())
         summary = json.loads((results / "summary.json").read_text())
-    except FileNotFoundError as error:
-        raise SceneError("results", f"{results} holds no {Path(error.filename).name}: not a results directory of "
-                         "lcfilm run") from None
-    scene = _load(made["scene"], made["fidelity"])
-    from .checkpoint import recorded_fingerprint, scene_fingerprint
-
-    recorded = recorded_fingerprint(results)  # the run's scene, as its checkpoint holds it
-    if recorded is not None and recorded != scene_fingerprint(scene):
-        say(f"lcfilm: warning: the scene differs from the run's ({made['scene']} changed, or an older lcfilm "
-            "ran it): classified with its present settings", sys.stderr)
+    except FileNotFoundError:
+        raise SceneError("results", f"{results} holds no summary.json: not a results directory") from None
     steps = summary.get("steps") or []
-    motion = describe_motion(scene, steps, finished=summary.get("status") == "completed")
+    finished = summary.get("status") == "completed"
+    if (results / RUN_FILE).exists():
+        made = json.loads((results / RUN_FILE).read_text())
+        scene = _load(made["scene"], made["fidelity"])
+        from .checkpoint import recorded_fingerprint, scene_fingerprint
+
+        recorded = recorded_fingerprint(results)  # the run's scene, as its checkpoint holds it
+        if recorded is not None and recorded != scene_fingerprint(scene):
+            say(f"lcfilm: warning: the scene differs from the run's ({made['scene']} changed, or an older lcfilm "
+                "ran it): classified with its present settings", sys.stderr)
+        motion = describe_motion(scene, steps, finished=finished)
+    elif "motion_inputs" in summary:
+        motion = classify_steps(summary["motion_inputs"], steps, finished=finished)
+    else:
+        raise SceneError("results", f"{results} holds no {RUN_FILE}, and its summary.json no motion_inputs (an "
+                         "older lcfilm wrote it): nothing to take the thresholds from")
     if motion is None:
         raise SceneError("results", f"{results}: not a dynamic run on a plate with two recorded states, nothing "
                          "to classify")

@@ -39,6 +39,7 @@ curled`` (lifted, not flat).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -251,15 +252,31 @@ def classify(times, points, plane: float, thickness: float, criteria: MotionCrit
     }
 
 
-def describe_motion(scene, steps: list[dict], finished: bool = True) -> dict | None:
-    """The classification of a dynamic run on a plate (``None`` for any other run or fewer than two states)."""
-    if scene.dynamics is None or scene.contact is None or len(steps) < 2:
+def motion_inputs(scene) -> dict | None:
+    """What the classification reads from the scene (``None`` for a run that is not dynamic on a plate):
+    written into ``summary.json`` so that a results directory is classified without its scene."""
+    if scene.dynamics is None or scene.contact is None:
         return None
-    key = "markers" if scene.output.markers else "tip"
-    points = [s[key] for s in steps]
-    criteria = MotionCriteria.for_film(scene.geometry.area(), scene.geometry.thickness.minimum())
+    thickness = scene.geometry.thickness.minimum()
+    criteria = MotionCriteria.for_film(scene.geometry.area(), thickness)
+    return {"points": "markers" if scene.output.markers else "tip", "plane_mm": scene.contact.plane,
+            "thickness_mm": thickness, "criteria": dataclasses.asdict(criteria)}
+
+
+def classify_steps(inputs: dict | None, steps: list[dict], finished: bool = True) -> dict | None:
+    """The classification of a run's step records with ``motion_inputs`` (``None`` without inputs or with
+    fewer than two states)."""
+    if inputs is None or len(steps) < 2:
+        return None
+    key = inputs["points"]
     centers = [s.get("contact_center") or (np.nan, np.nan) for s in steps]
-    motion = classify([s["time"] for s in steps], points, scene.contact.plane, scene.geometry.thickness.minimum(),
-                      criteria, finished, contact_centers=centers)
+    motion = classify([s["time"] for s in steps], [s[key] for s in steps], inputs["plane_mm"],
+                      inputs["thickness_mm"], MotionCriteria(**inputs["criteria"]), finished,
+                      contact_centers=centers)
     motion["points"] = key
     return motion
+
+
+def describe_motion(scene, steps: list[dict], finished: bool = True) -> dict | None:
+    """The classification of a dynamic run on a plate (``None`` for any other run or fewer than two states)."""
+    return classify_steps(motion_inputs(scene), steps, finished)

@@ -322,6 +322,14 @@ def test_a_finished_run_resumed_with_a_later_end_time_goes_on_to_it(tmp_path):
     assert 0.0 < resumed["wall_time_s"] <= short.wall_time_s < extended.wall_time_s
     assert extended.wall_time_s > resumed["wall_time_s"] + sum(s["step_wall_time_s"] for s in extended.steps[101:])
     assert short.summary()["resumed"] is None
+    # A directory that solve() wrote (no run.json) is classified with the thresholds its summary records.
+    classified = run_cli("classify", str(out), "--json")
+    assert classified.returncode == 0, classified.stderr[-2000:]
+    assert json.loads(classified.stdout) == json.loads((out / "summary.json").read_text())["motion"]
+    (tmp_path / "older").mkdir()
+    (tmp_path / "older" / "summary.json").write_text(json.dumps({"steps": [], "status": "completed"}))
+    refused = run_cli("classify", str(tmp_path / "older"))
+    assert refused.returncode != 0 and "motion_inputs" in refused.stderr
     assert [s["time"] for s in extended.steps] == pytest.approx([s["time"] for s in full.steps], rel=0, abs=1e-12)
     assert np.allclose([s["markers"] for s in extended.steps], [s["markers"] for s in full.steps], rtol=0, atol=1e-8)
     with pytest.raises(CheckpointError, match="another scene"):  # anything but the end time must match
