@@ -19,6 +19,13 @@
 #   the air gap under it, and with the air (which gives heating and cooling a
 #   lag).
 #
+# - `hot-plate` with a lag (beyond the seed): the same rule, but every cell
+#   follows it over 7 ms, the heat exchange's heating time of a film lying on
+#   the plate (ρ c h g0 / k_air = 6.9 ms), so that a change of the contact set
+#   is a ramp, not a jump of kelvins (on the seed's instantaneous rule the
+#   triangle and the square chatter, and the parallelogram is too costly to
+#   run).
+#
 # Two controls go with the triangle, both with the heat exchange (the model
 # under which the triangle keeps moving): a plate below 70 °C (65 °C) and the film
 # turned over (planar side on the plate). The seed observed the
@@ -95,6 +102,8 @@ def scene_for(shape: str, model: str = "hot-plate", control: str = "") -> lcfilm
                     dynamics=replace(triangle.dynamics, end_time=END))
     if model == "heat-exchange":
         scene = replace(scene, temperature=HEAT_EXCHANGE)
+    if control == "lag 7 ms":
+        scene = replace(scene, temperature=replace(scene.temperature, lag=7e-3))
     if control == "plate at 65 °C":
         scene = replace(scene, temperature=replace(scene.temperature, plate=65.0))
     if control == "planar side down":  # turned over about x: the stack reversed, y → −y and z → −z
@@ -109,6 +118,7 @@ def label_of(case: tuple[str, str, str]) -> str:
 
 CASES = [("triangle", "heat-exchange", "")] if FAST else (
     [(shape, model, "") for shape in SHAPES for model in ("hot-plate", "heat-exchange")]
+    + [(shape, "hot-plate", "lag 7 ms") for shape in SHAPES]
     + [("triangle", "heat-exchange", "plate at 65 °C"), ("triangle", "heat-exchange", "planar side down")])
 if os.environ.get("LCFILM_HOT_PLATE_CASES"):
     CASES = [c for c in CASES if label_of(c) in os.environ["LCFILM_HOT_PLATE_CASES"].split(",")]
@@ -181,26 +191,29 @@ if rank0:
 # other. Plotting the apex and a base corner together, and the centre of
 # pressure (where on the film the plate pushes, its distance from the
 # base), shows which the model's triangle does (`motion`'s phase and
-# `contact_center_range_mm` measure the same).
+# `contact_center_range_mm` measure the same), for the heat exchange and the
+# rule with a lag side by side where both were run.
 
-case = ("triangle", "heat-exchange", "")
-if rank0 and case in results:
-    r = results[case]
-    fig, (ax, below) = plt.subplots(2, 1, figsize=(7, 4.8), sharex=True, gridspec_kw={"height_ratios": (2, 1)})
-    t = [s["time"] * 1e3 for s in r.steps]
-    for index, label in ((1, "apex"), (0, "base corner")):
-        ax.plot(t, [s["markers"][index][2] - 0.01 for s in r.steps], label=label)
-    ax.set_ylabel("height above the plate (mm)")
-    ax.set_title(f"{r.scene.name}: {r.motion['classification']}", fontsize=9)
-    ax.legend(fontsize=8)
-    below.plot(t, [s["contact_center"][0] if s.get("contact_center") else float("nan") for s in r.steps], "k")
-    centroid = sum(x for x, _ in triangle.geometry.vertices) / 3.0  # where a film lying flat is pushed
-    below.axhline(centroid, color="0.6", linestyle="--", linewidth=1.0)
-    below.annotate("centroid", (t[-1], centroid), textcoords="offset points", xytext=(-4, 3), ha="right",
-                   fontsize=7, color="0.4")
-    below.set_ylim(0.0, triangle.geometry.vertices[1][0])  # from the base (x = 0) to the apex
-    below.set_ylabel("centre of pressure\nfrom the base (mm)", fontsize=8)
-    below.set_xlabel("time (ms)")
+pair = [c for c in (("triangle", "heat-exchange", ""), ("triangle", "hot-plate", "lag 7 ms")) if c in results]
+if rank0 and pair:
+    fig, axes = plt.subplots(2, len(pair), figsize=(7 * len(pair), 4.8), sharex=True, squeeze=False,
+                             gridspec_kw={"height_ratios": (2, 1)})
+    for (ax, below), case in zip(axes.T, pair):
+        r = results[case]
+        t = [s["time"] * 1e3 for s in r.steps]
+        for index, label in ((1, "apex"), (0, "base corner")):
+            ax.plot(t, [s["markers"][index][2] - 0.01 for s in r.steps], label=label)
+        ax.set_ylabel("height above the plate (mm)")
+        ax.set_title(f"{r.scene.name}: {r.motion['classification']}", fontsize=9)
+        ax.legend(fontsize=8)
+        below.plot(t, [s["contact_center"][0] if s.get("contact_center") else float("nan") for s in r.steps], "k")
+        centroid = sum(x for x, _ in triangle.geometry.vertices) / 3.0  # where a film lying flat is pushed
+        below.axhline(centroid, color="0.6", linestyle="--", linewidth=1.0)
+        below.annotate("centroid", (t[-1], centroid), textcoords="offset points", xytext=(-4, 3), ha="right",
+                       fontsize=7, color="0.4")
+        below.set_ylim(0.0, triangle.geometry.vertices[1][0])  # from the base (x = 0) to the apex
+        below.set_ylabel("centre of pressure\nfrom the base (mm)", fontsize=8)
+        below.set_xlabel("time (ms)")
     fig.tight_layout()
     fig.savefig(output / "hot_plate_triangle_tips.png", dpi=100)
     print(f"wrote {output / 'hot_plate_triangle_tips.png'}")

@@ -23,8 +23,8 @@ from mpi4py import MPI
 from .output import write_json_atomic
 
 ARRAYS = ("u", "v", "a")
-OPTIONAL = ("heat", "contact_region")  # per local cell, where the scene has them: the heat-exchange
-# temperatures, the hot-plate rule's last contact region
+OPTIONAL = ("heat", "contact_region")  # per local cell, where the scene has them: the lagging temperatures (heat
+# exchange, hot-plate lag), the hot-plate rule's last contact region
 
 
 class CheckpointError(RuntimeError):

@@ -69,7 +69,20 @@ def scene_warnings(scene: Scene) -> list[str]:
                         "strain measure and St Venant–Kirchhoff's compression behaviour then change the answer as "
                         "much as the data do")
     warnings += _heat_exchange_warnings(scene)
+    warnings += _hot_plate_rule_warnings(scene)
     return warnings
+
+
+def _hot_plate_rule_warnings(scene: Scene) -> list[str]:
+    """The seed's rule without a lag: every change of the contact set is a jump in temperature, the thermal
+    shocks that made the triangle and the square chatter on it and the parallelogram too costly to run."""
+    programme = scene.temperature
+    if programme.kind != "hot-plate" or programme.lag is not None or scene.dynamics is None:
+        return []
+    return [f"temperature.kind = 'hot-plate' without a lag is instantaneous: a cell that enters or leaves the "
+            f"contact set jumps in temperature at once, by up to {abs(programme.plate - programme.far):.3g} K × its "
+            f"width / {programme.distance:.3g} mm, and a film can chatter on the plate with tiny steps "
+            "(docs/hot_plate.md); temperature.lag = τ (s) has each cell follow the rule over τ instead"]
 
 
 def _heat_exchange_warnings(scene: Scene) -> list[str]:

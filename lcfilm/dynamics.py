@@ -133,7 +133,8 @@ class TimeStepper:
         if self.problem.heat is not None:
             heat = state.get("heat")
             if heat is None or len(heat) != len(self.problem.heat.values):
-                raise CheckpointError("the checkpoint holds no heat-exchange temperatures for this model's cells")
+                raise CheckpointError("the checkpoint holds no lagging temperatures (heat exchange, hot-plate "
+                                      "lag) for this model's cells")
             self.problem.heat.values = np.asarray(heat, dtype=float).copy()
         if "contact_region" in state:
             self.problem.contact_region = np.asarray(state["contact_region"], dtype=float).copy()
@@ -213,7 +214,7 @@ class TimeStepper:
                     function.x.scatter_forward()
                 self.time += dt
                 if problem.heat is not None:
-                    problem.advance_heat(dt)
+                    problem.advance_heat(dt, self.time)
                 self._set_time(self.time)
                 outcome = StepOutcome(temperature=problem.temperature, newton_iterations=report.iterations,
                                       step=dt, wall_time_s=elapsed, time=self.time)

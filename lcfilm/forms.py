@@ -25,7 +25,7 @@ from petsc4py import PETSc
 from . import _compat
 from .director import cell_directors
 from .fidelity import Discretisation
-from .heat_exchange import HeatExchange
+from .heat_exchange import HeatExchange, LaggedRule
 from .kinematics import (
     displacement_gradient,
     green_lagrange,
@@ -97,13 +97,15 @@ class FilmProblem:
         self.time = 0.0  # s: a dynamic run's clock (dynamics.TimeStepper)
         # A static solve ramps a temperature field on from the material's reference temperature.
         self.ramp_origin = scene.material.reference_temperature
-        self.heat = None  # the heat-exchange temperatures, per local cell
+        self.heat = None  # temperatures that lag (the heat exchange, a hot-plate rule with a lag), per local cell
         # hot-plate: each local cell's distance from the last contact region that was not empty (None before
         # the film has touched): a film that hops off the plate for a step keeps its temperatures.
         self.contact_region: np.ndarray | None = None
         if scene.temperature.kind == "heat-exchange":
             densities = np.array([scene.ply_material(i).density for i in range(len(scene.plies))])[self.ply_index]
             self.heat = HeatExchange(scene.temperature, densities, h)
+        elif scene.temperature.kind == "hot-plate" and scene.temperature.lag is not None:
+            self.heat = LaggedRule(scene.temperature.lag, np.full(len(self.ply_index), self.ramp_origin))
         self.set_temperature(self.temperature_at(0.0, ramp=0.0 if scene.dynamics is None else 1.0))
         self.set_stress_temperature(self.temperature_state)
 
@@ -288,9 +290,9 @@ class FilmProblem:
         programme = self.scene.temperature
         if not programme.is_field:
             return programme.at(time)
-        if programme.kind == "hot-plate":  # from the current state's contact set (no ramp: dynamics only)
+        if programme.kind == "hot-plate" and self.heat is None:  # the current contact set's (dynamics only)
             return programme.hot_plate(self._contact_distances(programme.contact_gap), time, self.ramp_origin)
-        if programme.kind == "heat-exchange":  # the cells' own state, advanced by the time stepper
+        if self.heat is not None:  # the cells' own state, advanced by the time stepper
             return self.heat.values.copy()
         values = programme.field(self.midpoints, time)
         return self.ramp_origin + ramp * (values - self.ramp_origin)
@@ -330,9 +332,15 @@ class FilmProblem:
             lowest = np.minimum(lowest, z[nearest])
         return np.maximum(lowest - self.scene.contact.plane, 0.0)
 
-    def advance_heat(self, dt: float) -> None:
-        """The heat-exchange temperatures over a time step, with the gaps of the current (converged) state."""
-        self.heat.advance(dt, self.cell_gaps())
+    def advance_heat(self, dt: float, time: float) -> None:
+        """The lagging temperatures over a time step ending at ``time``, from the current (converged) state:
+        its gaps (the heat exchange) or its contact set (the hot-plate rule with a lag)."""
+        programme = self.scene.temperature
+        if programme.kind == "hot-plate":
+            self.heat.advance(dt, programme.hot_plate(self._contact_distances(programme.contact_gap), time,
+                                                      self.ramp_origin))
+        else:
+            self.heat.advance(dt, self.cell_gaps())
 
     def _contact_distances(self, gap: float) -> np.ndarray:
         """Each local cell's in-plane reference distance (mm) from the region where the film touches the

@@ -1,4 +1,5 @@
-"""The ``heat-exchange`` temperature: each cell's own heat balance over the hot plate.
+"""Temperatures that lag, per cell: the ``heat-exchange`` (each cell's own heat balance over the hot plate)
+and the ``hot-plate`` rule followed over a time constant (``lag``).
 
     ρ c h dT/dt = H(g) (T_plate − T) + h_air (T_air − T),   H(g) = k_air / (g + g0)
 
@@ -53,3 +54,17 @@ class HeatExchange:
         H, h_air = self.coefficient(gaps), self.film_coefficient
         target = (H * self.programme.plate + h_air * self.programme.air) / (H + h_air)  # T_eq
         self.values = target + (self.values - target) * np.exp(-dt * (H + h_air) / self.capacity)
+
+
+class LaggedRule:
+    """The per-cell temperatures of a ``hot-plate`` scene with a ``lag`` τ: each follows the rule's
+    temperature T_r at the step's end, dT/dt = (T_r − T)/τ, advanced exactly with T_r held over the step:
+    T_{n+1} = T_r + (T_n − T_r) exp(−Δt/τ). The rule's jumps (a cell entering or leaving the contact set)
+    become ramps over τ."""
+
+    def __init__(self, lag: float, initial: np.ndarray):
+        self.lag = float(lag)
+        self.values = np.asarray(initial, dtype=float).copy()
+
+    def advance(self, dt: float, rule: np.ndarray) -> None:
+        self.values = rule + (self.values - rule) * np.exp(-dt / self.lag)

@@ -35,7 +35,10 @@ class Temperature:
       that has never touched is at ``far`` throughout, one off the plate keeps the region where it last
       touched. Its start and end are ``plate`` and ``far``. With
       ``rise_time`` (s) the rule is switched on linearly over that time from the material's reference
-      temperature (a plate heating up, rather than a film put down on a hot plate at once).
+      temperature (a plate heating up, rather than a film put down on a hot plate at once). With ``lag``
+      τ (s) each cell follows the rule over that time constant, from the material's reference temperature:
+      T_{n+1} = T_rule + (T_n − T_rule) exp(−Δt/τ), the rule taken from the step's end state. Beyond the
+      seed: its rule is instantaneous, and every change of the contact set is then a jump of kelvins.
 
     - ``heat-exchange`` (with [contact] and [dynamics]): each cell's temperature follows its own heat balance
       with the plate and the air (``heat_exchange.py``), from ``initial``; SI inputs ``specific_heat``
@@ -59,6 +62,7 @@ class Temperature:
     distance: float | None = None
     gap: float | None = None
     rise_time: float | None = None
+    lag: float | None = None
     air: float | None = None
     initial: float | None = None
     specific_heat: float = 1500.0
@@ -102,8 +106,9 @@ class Temperature:
             positive(self.distance, "temperature.distance")
             if self.gap is not None:
                 positive(self.gap, "temperature.gap")
-            if self.rise_time is not None:
-                positive(self.rise_time, "temperature.rise_time")
+            for name in ("rise_time", "lag"):
+                if getattr(self, name) is not None:
+                    positive(getattr(self, name), f"temperature.{name}")
             for name in ("air", "initial"):
                 require(getattr(self, name) is None, f"temperature.{name}", "only kind = 'heat-exchange' takes it")
             object.__setattr__(self, "start", float(self.plate))
@@ -117,12 +122,12 @@ class Temperature:
             finite(self.air_film_coefficient, "temperature.air_film_coefficient")
             require(self.air_film_coefficient >= 0.0, "temperature.air_film_coefficient",
                     f"expected >= 0, got {self.air_film_coefficient!r}")
-            for name in ("far", "distance", "gap", "rise_time"):
+            for name in ("far", "distance", "gap", "rise_time", "lag"):
                 require(getattr(self, name) is None, f"temperature.{name}", "only kind = 'hot-plate' takes it")
             object.__setattr__(self, "start", float(self.initial))
             object.__setattr__(self, "end", float(self.plate))
         if self.kind not in ("hot-plate", "heat-exchange"):
-            for name in ("plate", "far", "distance", "gap", "rise_time", "air", "initial"):
+            for name in ("plate", "far", "distance", "gap", "rise_time", "lag", "air", "initial"):
                 require(getattr(self, name) is None, f"temperature.{name}",
                         "only kind = 'hot-plate' or 'heat-exchange' takes it")
         finite(self.start, "temperature.start")
@@ -178,7 +183,7 @@ class Temperature:
 
 def temperature_from_dict(data: dict) -> Temperature:
     p = "temperature"
-    numbers = ("start", "end", "plate", "far", "distance", "gap", "rise_time", "air", "initial", "specific_heat",
+    numbers = ("start", "end", "plate", "far", "distance", "gap", "rise_time", "lag", "air", "initial", "specific_heat",
                "air_conductivity", "air_film_coefficient", "air_gap")
     check_keys(data, {"kind", "time", "value", "from", "to", *numbers}, p)
     kwargs = scalars(data, {"kind": str, **{name: float for name in numbers}}, p)

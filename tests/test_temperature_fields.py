@@ -14,6 +14,7 @@ from conftest import lcfilm_command, run_cli
 from test_dynamics import _wait_and_kill
 
 from lcfilm.api import solve
+from lcfilm.checks import scene_warnings
 from lcfilm.heat_exchange import time_constants
 from lcfilm.models import choose
 from lcfilm.scene import Director, Geometry, Ply, Scene, SceneError, Temperature, Thickness, scene_from_dict
@@ -174,6 +175,32 @@ def test_hot_plate_keeps_the_last_contact_region_while_the_film_is_off_the_plate
     assert touching.min() == pytest.approx(33.0) and touching.max() == 70.0
 
 
+@pytest.mark.parametrize("height, rule", [(0.5e-3, 70.0), (5e-3, 33.0)])
+def test_hot_plate_with_a_lag_approaches_the_rule_exponentially(height, rule, tmp_path):
+    """With ``lag`` τ every cell starts at the material's reference temperature (20 °C) and follows the
+    rule's temperature, here constant (the strip touching throughout, or nowhere: 5 µm above the plate, it
+    falls 3.1 µm in 0.8 ms): T = T_r + (20 − T_r)
+    exp(−t/τ) at every step, exactly (the step is the exact solution, whatever its size). Resumed from its
+    checkpoint with a later end time, the run goes on along the same curve: the lagging temperatures are
+    part of the checkpoint."""
+    data = tomllib.loads(HOT_PLATE.format(plane=-height))
+    data["temperature"]["lag"] = 2e-4
+    data["dynamics"].update(end_time=4e-4, time_step=1e-4, max_step=1e-4)
+    data["output"] = {"checkpoint_every": 1}
+    scene = scene_from_dict(data)
+    first = solve(scene, out=tmp_path)
+    assert first.completed, first.message
+    extended = solve(replace(scene, dynamics=replace(scene.dynamics, end_time=8e-4)), out=tmp_path, resume=True)
+    assert extended.completed, extended.message
+    assert extended.resumed["time"] == pytest.approx(4e-4)
+    steps = json.loads((tmp_path / "summary.json").read_text())["steps"]
+    assert steps[-1]["time"] == pytest.approx(8e-4)
+    for step in steps:
+        expected = rule + (20.0 - rule) * np.exp(-step["time"] / 2e-4)
+        assert step["temperature_min"] == pytest.approx(expected, abs=1e-9)
+        assert step["temperature_max"] == pytest.approx(expected, abs=1e-9)
+
+
 def test_hot_plate_is_checked():
     with pytest.raises(SceneError, match="temperature.distance"):
         Temperature(kind="hot-plate", plate=70.0, far=33.0)
@@ -181,6 +208,15 @@ def test_hot_plate_is_checked():
         Temperature(kind="hot-plate", plate=70.0, far=33.0, distance=5.0, gap=0.0)
     with pytest.raises(SceneError, match="temperature.rise_time"):
         Temperature(kind="hot-plate", plate=70.0, far=33.0, distance=5.0, rise_time=-1.0)
+    instantaneous = scene_from_dict(tomllib.loads(HOT_PLATE.format(plane=0.0)))
+    assert [w for w in scene_warnings(instantaneous) if "without a lag is instantaneous" in w
+            and "37 K × its width / 5 mm" in w]
+    lagged = replace(instantaneous, temperature=replace(instantaneous.temperature, lag=1e-3))
+    assert scene_warnings(lagged) == []
+    with pytest.raises(SceneError, match="temperature.lag"):
+        Temperature(kind="hot-plate", plate=70.0, far=33.0, distance=5.0, lag=0.0)
+    with pytest.raises(SceneError, match="temperature.lag: only kind = 'hot-plate'"):
+        Temperature(kind="heat-exchange", plate=70.0, air=25.0, initial=25.0, lag=1.0)
     with pytest.raises(SceneError, match="temperature.rise_time: only kind = 'hot-plate'"):
         Temperature(kind="heat-exchange", plate=70.0, air=25.0, initial=25.0, rise_time=1.0)
     with pytest.raises(SceneError, match="temperature.plate"):
@@ -191,17 +227,27 @@ def test_hot_plate_is_checked():
         scene_from_dict(tomllib.loads(HOT_PLATE.format(plane=0.0).replace("far = 33.0", "far = 33.0\nstart = 20.0")))
 
 
-def test_hot_plate_follows_a_falling_strip_on_two_ranks(write_scene, tmp_path):
+@pytest.mark.parametrize("lag", [None, 2e-4])
+def test_hot_plate_follows_a_falling_strip_on_two_ranks(write_scene, tmp_path, lag):
     """Let go 1.5 µm above the plate, the strip comes within the 1 µm gap after falling 0.5 µm, at
     √(2 · 0.5 µm / g) = 0.32 ms. Each step's temperature comes from the state at its start, and the history
     shows the rule at each recorded state: far at 0.2 ms (fallen 0.2 µm), plate from 0.4 ms (fallen 0.8 µm).
-    2 ranks give the same sequence."""
+    With a lag τ the cells follow that rule from 20 °C: towards 33 °C over the first two steps (0.2 ms),
+    then towards 70. 2 ranks give the same sequence."""
     text = HOT_PLATE.format(plane=-1.5e-3).replace("end_time = 4e-4", "end_time = 8e-4")
+    if lag is not None:
+        text = text.replace("gap = 1e-3", f"gap = 1e-3\nlag = {lag}")
     serial = solve(scene_from_dict(tomllib.loads(text)))
     assert serial.completed, serial.message
     ranges = [(s["temperature_min"], s["temperature_max"]) for s in serial.steps]
-    assert np.allclose(ranges, [(33.0, 33.0), (33.0, 33.0), (70.0, 70.0), (70.0, 70.0), (70.0, 70.0)],
-                       rtol=0, atol=1e-9)
+    rule = [33.0, 33.0, 70.0, 70.0, 70.0]
+    if lag is None:
+        expected = rule
+    else:  # the exact step from each state to the rule's temperature at the step's end, T_0 = 20 °C
+        expected = [20.0]
+        for target, (before, after) in zip(rule[1:], zip(serial.steps, serial.steps[1:])):
+            expected.append(target + (expected[-1] - target) * np.exp(-(after["time"] - before["time"]) / lag))
+    assert np.allclose(ranges, [(T, T) for T in expected], rtol=0, atol=1e-9)
     completed = run_cli("run", str(write_scene(text, "hot.toml")), "--out", str(tmp_path / "two"), mpi=2)
     assert completed.returncode == 0, completed.stderr[-2000:]
     steps = json.loads((tmp_path / "two" / "summary.json").read_text())["steps"]
