@@ -179,10 +179,9 @@ def test_hot_plate_keeps_the_last_contact_region_while_the_film_is_off_the_plate
 def test_hot_plate_with_a_lag_approaches_the_rule_exponentially(height, rule, tmp_path):
     """With ``lag`` τ every cell starts at the material's reference temperature (20 °C) and follows the
     rule's temperature, here constant (the strip touching throughout, or nowhere: 5 µm above the plate, it
-    falls 3.1 µm in 0.8 ms): T = T_r + (20 − T_r)
-    exp(−t/τ) at every step, exactly (the step is the exact solution, whatever its size). Resumed from its
-    checkpoint with a later end time, the run goes on along the same curve: the lagging temperatures are
-    part of the checkpoint."""
+    falls 3.1 µm in 0.8 ms): T = T_r + (20 − T_r) exp(−t/τ) at every step, exactly (the step is the exact
+    solution, whatever its size). Resumed from its checkpoint with a later end time, the run goes on along
+    the same curve: the lagging temperatures are part of the checkpoint."""
     data = tomllib.loads(HOT_PLATE.format(plane=-height))
     data["temperature"]["lag"] = 2e-4
     data["dynamics"].update(end_time=4e-4, time_step=1e-4, max_step=1e-4)
@@ -232,8 +231,8 @@ def test_hot_plate_follows_a_falling_strip_on_two_ranks(write_scene, tmp_path, l
     """Let go 1.5 µm above the plate, the strip comes within the 1 µm gap after falling 0.5 µm, at
     √(2 · 0.5 µm / g) = 0.32 ms. Each step's temperature comes from the state at its start, and the history
     shows the rule at each recorded state: far at 0.2 ms (fallen 0.2 µm), plate from 0.4 ms (fallen 0.8 µm).
-    With a lag τ the cells follow that rule from 20 °C: towards 33 °C over the first two steps (0.2 ms),
-    then towards 70. 2 ranks give the same sequence."""
+    With a lag τ the cells follow that rule from 20 °C: towards 33 °C over the first step (to 0.2 ms), then
+    towards 70. 2 ranks give the same sequence."""
     text = HOT_PLATE.format(plane=-1.5e-3).replace("end_time = 4e-4", "end_time = 8e-4")
     if lag is not None:
         text = text.replace("gap = 1e-3", f"gap = 1e-3\nlag = {lag}")
