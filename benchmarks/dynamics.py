@@ -15,6 +15,8 @@ Cases:
 - hot_plate: the seed's triangle on the 72 °C plate with the heat exchange (demos/hot_plate/triangle.toml
   as demos/hot_plate.py runs it), 0.25 s (--end-time to change): the scene the benchmark triangle stands
   for, with its motion's class in the check.
+- hot_plate_lag: the same triangle on the seed's rule followed over 7 ms (demos/hot_plate.py's
+  `lag 7 ms` control, the case that rocks), 0.25 s.
 Each run is its own process (its own peak memory).
 """
 
@@ -40,9 +42,13 @@ def _scene(case: str, fidelity: str, end_time: float | None, newton: str = "auto
     from lcfilm.scene import Solver as SolverSettings
     from lcfilm.scene_loads import Dynamics
 
-    if case == "hot_plate":  # demos/hot_plate.py's heat-exchange triangle (the demo runs on import)
+    if case in ("hot_plate", "hot_plate_lag"):  # demos/hot_plate.py's triangle (the demo runs on import)
         scene = Scene.from_toml(ROOT / "demos" / "hot_plate" / "triangle.toml")
-        scene = replace(scene, temperature=Temperature(kind="heat-exchange", plate=72.0, air=25.0, initial=62.0))
+        if case == "hot_plate":  # with the heat exchange
+            temperature = Temperature(kind="heat-exchange", plate=72.0, air=25.0, initial=62.0)
+        else:  # the rule with a lag of 7 ms
+            temperature = replace(scene.temperature, lag=7e-3)
+        scene = replace(scene, temperature=temperature)
         end_time = end_time or 0.25
     if case == "triangle":
         scene = Scene.from_toml(ROOT / "demos" / "motion" / "triangle_on_plate.toml")
@@ -150,7 +156,7 @@ def write_table(rows: list[dict], out: Path, ranks: int) -> None:
         else:
             check = (f"contact force / weight {r['contact_force_over_weight']:.4f}, tips lifted "
                      f"{r['lifted_tips_mm']} mm, largest step error estimate {r['largest_step_error_mm']:.3g} mm")
-            if r["case"] == "hot_plate":
+            if r["case"].startswith("hot_plate"):
                 check += f", {r['motion']} ({r['cycles']} cycles)"
             if r.get("self_intersection") is not None:
                 check += f", passes through itself from T = {r['self_intersection']:.4g} °C"
