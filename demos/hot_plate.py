@@ -196,6 +196,7 @@ if rank0:
 
 pair = [c for c in (("triangle", "heat-exchange", ""), ("triangle", "hot-plate", "lag 7 ms")) if c in results]
 if rank0 and pair:
+    centroid = sum(x for x, _ in triangle.geometry.vertices) / 3.0  # where a film lying flat is pushed
     fig, axes = plt.subplots(2, len(pair), figsize=(7 * len(pair), 4.8), sharex=True, squeeze=False,
                              gridspec_kw={"height_ratios": (2, 1)})
     for (ax, below), case in zip(axes.T, pair):
@@ -207,7 +208,6 @@ if rank0 and pair:
         ax.set_title(f"{r.scene.name}: {r.motion['classification']}", fontsize=9)
         ax.legend(fontsize=8)
         below.plot(t, [s["contact_center"][0] if s.get("contact_center") else float("nan") for s in r.steps], "k")
-        centroid = sum(x for x, _ in triangle.geometry.vertices) / 3.0  # where a film lying flat is pushed
         below.axhline(centroid, color="0.6", linestyle="--", linewidth=1.0)
         below.annotate("centroid", (t[-1], centroid), textcoords="offset points", xytext=(-4, 3), ha="right",
                        fontsize=7, color="0.4")

@@ -290,10 +290,10 @@ class FilmProblem:
         programme = self.scene.temperature
         if not programme.is_field:
             return programme.at(time)
-        if programme.kind == "hot-plate" and self.heat is None:  # the current contact set's (dynamics only)
-            return programme.hot_plate(self._contact_distances(programme.contact_gap), time, self.ramp_origin)
         if self.heat is not None:  # the cells' own state, advanced by the time stepper
             return self.heat.values.copy()
+        if programme.kind == "hot-plate":  # from the current state's contact set (no ramp: dynamics only)
+            return programme.hot_plate(self._contact_distances(programme.contact_gap), time, self.ramp_origin)
         values = programme.field(self.midpoints, time)
         return self.ramp_origin + ramp * (values - self.ramp_origin)
 
