@@ -1,7 +1,7 @@
 """Cost of time integration at every fidelity: steps, Newton iterations per step, seconds per step and
 wall seconds per simulated second.
 
-    .venv/bin/python benchmarks/dynamics.py                   # both cases, all fidelities → docs/dynamics.md
+    .venv/bin/python benchmarks/dynamics.py                   # both cases, all fidelities → benchmarks/results/dynamics.md
     .venv/bin/python benchmarks/dynamics.py --quick           # fast only, shortened
     LCFILM_BENCH_RANKS=2 .venv/bin/python benchmarks/dynamics.py --cases triangle --fidelities fast
     ... --newton direct                                       # a new LU at every Newton iteration
@@ -122,7 +122,7 @@ def main() -> None:
     parser.add_argument("--end-time", type=float, help="the triangle's simulated time (s)")
     parser.add_argument("--newton", default="auto", choices=("auto", "direct", "krylov"),
                         help="the scene's solver.newton (auto: Newton–Krylov for time steps)")
-    parser.add_argument("--out", default=str(ROOT / "docs" / "dynamics.md"))
+    parser.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "dynamics.md"))
     args = parser.parse_args()
     if args.one:
         emit(run_one(*args.one))

@@ -1,6 +1,6 @@
 """Shapes that are not rolls, at every fidelity: accuracy against the known answer (or the finest run), cost.
 
-    .venv/bin/python benchmarks/shapes.py                # all cases and fidelities → docs/shapes.md
+    .venv/bin/python benchmarks/shapes.py                # all cases and fidelities → benchmarks/results/shapes.md
     .venv/bin/python benchmarks/shapes.py --quick        # fast and balanced, no ribbon sweep
     .venv/bin/python benchmarks/shapes.py --fidelities accurate --no-ribbons
     LCFILM_BENCH_RANKS=2 .venv/bin/python benchmarks/shapes.py
@@ -100,7 +100,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--fidelities", help="comma-separated fidelities for the shape cases (default: all)")
     parser.add_argument("--no-ribbons", action="store_true", help="leave out the ribbon width sweep")
-    parser.add_argument("--out", default=str(ROOT / "docs" / "shapes.md"))
+    parser.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "shapes.md"))
     args = parser.parse_args()
     if args.one:
         emit(run_one(*args.one))

@@ -1,6 +1,6 @@
 """The speed/accuracy trade, published: model × fidelity for each scene family, one table each.
 
-    .venv/bin/python benchmarks/trade.py                 # writes docs/trade.md and docs/trade.png
+    .venv/bin/python benchmarks/trade.py                 # writes benchmarks/results/trade.md and benchmarks/results/trade.png
     .venv/bin/python benchmarks/trade.py --quick         # sections only (seconds)
     LCFILM_BENCH_RANKS=2 .venv/bin/python benchmarks/trade.py
 
@@ -99,7 +99,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="sections only")
     parser.add_argument("--cases", nargs="*", default=list(STRIPS))
-    parser.add_argument("--out", default=str(ROOT / "docs"))
+    parser.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     parser.add_argument("--one", nargs=3, metavar=("CASE", "KIND", "FIDELITY"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one:

@@ -47,7 +47,7 @@
 # Its run length is `LCFILM_HOT_PLATE_END` seconds of film time (default
 # 0.25 s: four rocking cycles of the heat-exchange triangle. At fast on one
 # core a case takes 5–30 min, the square and the parallelogram the longest;
-# docs/hot_plate.md has each case's cost and outcome). `LCFILM_HOT_PLATE_CASES`
+# docs/notes/hot_plate.md has each case's cost and outcome). `LCFILM_HOT_PLATE_CASES`
 # picks cases by name (comma-separated, e.g. `triangle_heat-exchange`).
 # `LCFILM_FAST=1` runs the triangle with the heat exchange alone, for 3 ms
 # (the test suite does).

@@ -32,7 +32,7 @@
 # - draw each cone looking down its axis and from the side.
 #
 # There is no formula for these shapes; `benchmarks/shapes.py` shows how the
-# half-angle converges across the fidelities (docs/shapes.md). Set
+# half-angle converges across the fidelities (benchmarks/results/shapes.md). Set
 # `LCFILM_FAST=1` for a quick, coarse run (the test suite does).
 
 # +

@@ -33,7 +33,7 @@
 # - follow the twist from one regime to the other as the width grows,
 # - draw the wide ribbon's surface and the narrow one's cross-section rotation.
 #
-# `benchmarks/shapes.py` prints the same sweep as a table (docs/shapes.md) and
+# `benchmarks/shapes.py` prints the same sweep as a table (benchmarks/results/shapes.md) and
 # `tests/test_shapes.py` asserts both regimes. Set `LCFILM_FAST=1` for a quick
 # run with the two end widths only (the test suite does).
 

@@ -82,7 +82,7 @@ def _hot_plate_rule_warnings(scene: Scene) -> list[str]:
     return [f"temperature.kind = 'hot-plate' without a lag is instantaneous: a cell that enters or leaves the "
             f"contact set jumps in temperature at once, by up to {abs(programme.plate - programme.far):.3g} K × its "
             f"width / {programme.distance:.3g} mm, and a film can chatter on the plate with tiny steps "
-            "(docs/hot_plate.md); temperature.lag = τ (s) has each cell follow the rule over τ instead"]
+            "(docs/notes/hot_plate.md); temperature.lag = τ (s) has each cell follow the rule over τ instead"]
 
 
 def _heat_exchange_warnings(scene: Scene) -> list[str]:

@@ -51,13 +51,13 @@ logger = logging.getLogger(__name__)
 
 # Error-controlled steps: Newton stops once an iteration moves u_{n+1} by less than this fraction of the step's
 # error tolerance (NewtonSolver.hold_updates_to), instead of going on to a residual 1e-8 of its first. Measured
-# on the triangle on the plate, first 40 ms, 1 rank, against a run at steps of 0.25 ms: see docs/dynamics.md.
+# on the triangle on the plate, first 40 ms, 1 rank, against a run at steps of 0.25 ms: see benchmarks/results/dynamics.md.
 NEWTON_UPDATE = 1e-3
 # Error-controlled steps: the Newton-count controller shrinks a step only beyond this multiple of
 # solver.target_iterations. The error estimate sets the step; a step's Newton count hardly falls with its size
 # on a plate (the contact's stall), so shrinking for it bought only more steps. Measured on the triangle on the
 # plate, first 40 ms, 1 rank: 81 steps, 620 Newton and 10407 GMRES iterations at 1×; 66, 538 and 9095 at 2×
-# (and the same at 3×); the tips 0.24 mm from a run at 0.25 ms steps at 40 ms, against 0.33 (docs/dynamics.md).
+# (and the same at 3×); the tips 0.24 mm from a run at 0.25 ms steps at 40 ms, against 0.33 (benchmarks/results/dynamics.md).
 NEWTON_TARGET_FACTOR = 2
 
 

@@ -180,7 +180,7 @@ def test_newton_stops_once_its_updates_are_far_below_the_step_error(monkeypatch)
     """Error-controlled steps end Newton at an update below 10⁻³ of the step's error tolerance (and contracting)
     instead of at a residual 10⁻⁸ of its first: fewer iterations, and an answer that moves by less than that
     update tolerance. Measured here: 309 Newton iterations against 318, the tips 5e-9 mm apart (the update
-    tolerance on u_{n+1}: 3.2e-6 mm); on the triangle on the plate 23 % fewer (docs/dynamics.md)."""
+    tolerance on u_{n+1}: 3.2e-6 mm); on the triangle on the plate 23 % fewer (benchmarks/results/dynamics.md)."""
     import lcfilm.dynamics
 
     early, period = _damped_cantilever(PERIOD / 4)
