@@ -40,7 +40,7 @@ def _scene(case: str, fidelity: str, end_time: float | None, newton: str = "auto
 
     from lcfilm.scene import Director, Geometry, Model, Ply, Scene, Temperature, Thickness
     from lcfilm.scene import Solver as SolverSettings
-    from lcfilm.scene_loads import Dynamics
+    from lcfilm.scene.loads import Dynamics
 
     if case in ("hot_plate", "hot_plate_lag"):  # demos/hot_plate.py's triangle (the demo runs on import)
         scene = Scene.from_toml(ROOT / "demos" / "hot_plate" / "triangle.toml")
@@ -70,8 +70,8 @@ def run_one(case: str, fidelity: str, end_time: str, newton: str) -> dict:
 
     import numpy as np
 
-    from lcfilm.api import solve
-    from lcfilm.cli import configure_logging
+    from lcfilm.run.solve import solve
+    from lcfilm import configure_logging
 
     configure_logging(verbose=False, quiet=True)
     scene = _scene(case, fidelity, float(end_time) if end_time != "-" else None, newton)

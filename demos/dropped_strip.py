@@ -41,8 +41,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 from mpi4py import MPI  # noqa: E402
 
 import lcfilm  # noqa: E402
-from lcfilm.api import energy_growth  # noqa: E402
-from lcfilm.plots import load_history  # noqa: E402
+from lcfilm.run.solve import energy_growth  # noqa: E402
+from lcfilm.post.plots import load_history  # noqa: E402
 
 FAST = os.environ.get("LCFILM_FAST", "") not in ("", "0")
 HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path("demos").resolve()
@@ -106,7 +106,7 @@ if rank0:
 # time; this is `lcfilm render output/dropped_strip --animate`.
 
 if rank0 and not FAST:
-    from lcfilm.pictures import render
+    from lcfilm.post.pictures import render
 
     for path in render(output / "dropped_strip", wanted=["last"], field="curvature", animate=True,
                        size=(900, 500)):

@@ -42,7 +42,7 @@
 # - plot the tracked tip's height against time, as the seed's Figs. 4.3 and
 #   4.5 do, and tabulate the outcomes,
 # - plot the apex against a base corner to tell a rock from a breathing,
-# - render two runs side by side at the same instants (`lcfilm.pictures`).
+# - render two runs side by side at the same instants (`lcfilm.post.pictures`).
 #
 # Its run length is `LCFILM_HOT_PLATE_END` seconds of film time (default
 # 0.25 s: four rocking cycles of the heat-exchange triangle. At fast on one
@@ -64,8 +64,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 from mpi4py import MPI  # noqa: E402
 
 import lcfilm  # noqa: E402
-import lcfilm.motion  # noqa: E402
-import lcfilm.pictures  # noqa: E402
+import lcfilm.post.motion  # noqa: E402
+import lcfilm.post.pictures  # noqa: E402
 from lcfilm.scene import Temperature  # noqa: E402
 
 FAST = os.environ.get("LCFILM_FAST", "") not in ("", "0")
@@ -157,7 +157,7 @@ if rank0:
         m = r.motion
         speed = m["forward_tip_speed_mm_s"]
         swings = " ".join(f"{w:+.1f}" for w in m.get("swings_mm", []))
-        lowest = lcfilm.motion.lowest_phase(m)  # < 0: an extremity moves against the tracked one (a rock)
+        lowest = lcfilm.post.motion.lowest_phase(m)  # < 0: an extremity moves against the tracked one (a rock)
         phase = "—" if lowest is None else f"{lowest:+.2f}"
         pressure = m.get("contact_center_range_mm")  # where the plate pushed after the curl-up
         travel = "—" if pressure is None else f"{pressure[0][0]:.1f}–{pressure[0][1]:.1f}"
@@ -242,7 +242,7 @@ if rank0 and all(case in results for case in pair):
     fig, axes = plt.subplots(2, len(instants), figsize=(3.2 * len(instants), 5.2), squeeze=False)
     for row, case in enumerate(pair):
         directory = output / f"hot_plate_{label_of(case)}"
-        paths = lcfilm.pictures.render(directory, wanted=instants, field="temperature", size=(900, 700))
+        paths = lcfilm.post.pictures.render(directory, wanted=instants, field="temperature", size=(900, 700))
         for ax, path in zip(axes[row], paths):
             ax.imshow(plt.imread(path))
         for ax in axes[row]:

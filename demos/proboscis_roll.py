@@ -48,8 +48,8 @@ import numpy as np  # noqa: E402
 from mpi4py import MPI  # noqa: E402
 
 import lcfilm  # noqa: E402
-from lcfilm.analytical import layered_strip_turns  # noqa: E402
-from lcfilm.metrics import windowed_curvature  # noqa: E402
+from lcfilm.validation.analytical import layered_strip_turns  # noqa: E402
+from lcfilm.post.metrics import windowed_curvature  # noqa: E402
 
 FAST = os.environ.get("LCFILM_FAST", "") not in ("", "0")
 HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path("demos").resolve()
@@ -146,14 +146,14 @@ if rank0:
 # magnitude, 1/r_c in 1/mm, positive when bending towards +z, along with
 # `gaussian_curvature`, the director, the ply and the temperature (open it in
 # ParaView, *Warp By Vector* on `displacement`, colour by `curvature`).
-# `lcfilm.pictures.render` draws chosen steps off-screen with pyvista, on one
+# `lcfilm.post.pictures.render` draws chosen steps off-screen with pyvista, on one
 # colour scale; here three temperatures, side by side: the roll tightens
 # towards the thin end.
 
 if rank0:
     from PIL import Image
 
-    from lcfilm.pictures import render
+    from lcfilm.post.pictures import render
 
     pictures = render(output / "proboscis_roll", wanted=[45.0, 70.0, 100.0], field="curvature", size=(900, 700))
     images = [Image.open(p).convert("RGB") for p in pictures]

@@ -41,7 +41,7 @@ import numpy as np  # noqa: E402
 from mpi4py import MPI  # noqa: E402
 
 import lcfilm  # noqa: E402
-from lcfilm.metrics import windowed_curvature  # noqa: E402
+from lcfilm.post.metrics import windowed_curvature  # noqa: E402
 from lcfilm.validation import STATIONS, bilayer_case, cases, compare, prepare  # noqa: E402
 
 FAST = os.environ.get("LCFILM_FAST", "") not in ("", "0")

@@ -52,7 +52,7 @@ from matplotlib.tri import Triangulation  # noqa: E402
 from mpi4py import MPI  # noqa: E402
 
 import lcfilm  # noqa: E402
-from lcfilm.metrics import MidSurface  # noqa: E402
+from lcfilm.post.metrics import MidSurface  # noqa: E402
 
 FAST = os.environ.get("LCFILM_FAST", "") not in ("", "0")
 HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path("demos").resolve()

@@ -4,25 +4,24 @@
     >>> scene = lcfilm.Scene.from_toml("demos/bilayer_m1.toml")
     >>> result = lcfilm.solve(scene, out="results/m1")
     >>> result.final["turns"]
+
+The package's folders are its stages, each importing only those after it:
+``scene`` (what a user writes) → ``plan`` (scene → discretisation, numpy) → ``fem`` (dolfinx/UFL: mesh,
+kinematics, constitutive law, problem, terms) → ``solvers`` (Newton, step size, continuation, time
+steps) → ``run`` (solve, observers, results directory) → ``post`` (metrics, shape fits, motion,
+pictures); ``cli`` and ``validation`` drive the chain.
 """
 
-__version__ = "0.1.0"
-
-from .scene import Scene, SceneError  # noqa: E402
+from ._version import __version__
+from .log import configure_logging
+from .scene import Scene, SceneError
 
 
 def solve(scene, out=None, **kwargs):
-    """Solve a scene (see :func:`lcfilm.api.solve`)."""
-    from .api import solve as _solve
+    """Solve a scene (see :func:`lcfilm.run.solve.solve`)."""
+    from .run.solve import solve as _solve
 
     return _solve(scene, out=out, **kwargs)
-
-
-def configure_logging(verbose: bool = False, quiet: bool = False) -> None:
-    """Progress lines on stderr from rank 0 (as the command line does)."""
-    from .cli import configure_logging as _configure
-
-    _configure(verbose, quiet)
 
 
 __all__ = ["Scene", "SceneError", "solve", "configure_logging", "__version__"]

@@ -16,43 +16,11 @@ from pathlib import Path
 
 from mpi4py import MPI
 
-from .scene import FIDELITIES, Scene, SceneError, describe
+from ._version import __version__
+from .log import configure_logging
+from .scene import FIDELITIES, PICTURE_FIELDS, Scene, SceneError, describe
 
 logger = logging.getLogger("lcfilm")
-
-
-class _RankZeroFilter(logging.Filter):
-    def filter(self, record: logging.LogRecord) -> bool:
-        return MPI.COMM_WORLD.rank == 0
-
-
-def configure_logging(verbose: bool, quiet: bool) -> None:
-    level = logging.WARNING if quiet else (logging.DEBUG if verbose else logging.INFO)
-    handler = logging.StreamHandler(sys.stderr)
-    handler.setFormatter(logging.Formatter("%(message)s"))
-    handler.addFilter(_RankZeroFilter())
-    root = logging.getLogger("lcfilm")
-    root.handlers[:] = [handler]
-    root.setLevel(level)
-    root.propagate = False
-    # The JIT's compiler (setuptools' distutils log) writes its build lines at INFO on the root logger,
-    # whose level it raises itself, through the handler ffcx's import installs: keep them off the
-    # terminal unless --verbose (a filter on the logger, since the handler may come later).
-    for name in ("ffcx", "ufl", "dolfinx"):
-        logging.getLogger(name).setLevel(logging.DEBUG if verbose else logging.WARNING)
-    root_logger = logging.getLogger()
-    root_logger.filters[:] = [f for f in root_logger.filters if not isinstance(f, _CompilerFilter)]
-    if not verbose:
-        root_logger.addFilter(_CompilerFilter())
-    if not root_logger.handlers:
-        root_logger.addHandler(logging.NullHandler())
-
-
-class _CompilerFilter(logging.Filter):
-    """Drops what is logged on the root logger below WARNING (the JIT's compiler command lines)."""
-
-    def filter(self, record: logging.LogRecord) -> bool:
-        return record.levelno >= logging.WARNING
 
 
 def say(text: str, stream=None) -> None:
@@ -81,8 +49,8 @@ RUN_FILE = "run.json"  # how a results directory was made: what --resume needs t
 
 
 def cmd_run(args) -> int:
-    from .api import solve
-    from .output import write_json_atomic
+    from .run.solve import solve
+    from .run.output import write_json_atomic
 
     resume = args.resume is not None
     if resume:
@@ -123,7 +91,7 @@ def cmd_run(args) -> int:
 
 
 def cmd_render(args) -> int:
-    from .pictures import render
+    from .post.pictures import render
 
     if MPI.COMM_WORLD.rank == 0:
         width, _, height = args.size.partition("x")
@@ -135,7 +103,7 @@ def cmd_render(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from .plots import plot
+    from .post.plots import plot
 
     if MPI.COMM_WORLD.rank == 0:
         for path in plot(args.results):
@@ -149,7 +117,7 @@ def cmd_classify(args) -> int:
     thresholds come from the scene file run.json names, read as it is now (a warning if it changed); a
     directory that ``lcfilm.solve(scene, out=DIR)`` wrote has no run.json, and its summary's
     ``motion_inputs`` (the thresholds the run was classified with) serve instead."""
-    from .motion import classify_steps, describe_motion
+    from .post.motion import classify_steps, describe_motion
 
     results = Path(args.results)
     try:
@@ -161,7 +129,7 @@ def cmd_classify(args) -> int:
     if (results / RUN_FILE).exists():
         made = json.loads((results / RUN_FILE).read_text())
         scene = _load(made["scene"], made["fidelity"])
-        from .checkpoint import recorded_fingerprint, scene_fingerprint
+        from .run.checkpoint import recorded_fingerprint, scene_fingerprint
 
         recorded = recorded_fingerprint(results)  # the run's scene, as its checkpoint holds it
         if recorded is not None and recorded != scene_fingerprint(scene):
@@ -212,10 +180,10 @@ def _size(text: str) -> str:
 
 
 def cmd_check(args) -> int:
-    from . import fidelity
-    from .checks import scene_warnings
-    from .models import choose
-    from .physics import term_names
+    from .plan import fidelity
+    from .plan.checks import scene_warnings
+    from .plan.models import choose
+    from .fem.terms import term_names
 
     scene = _load(args.scene, args.fidelity)
     disc = fidelity.resolve(scene)
@@ -240,7 +208,7 @@ def cmd_check(args) -> int:
 
 
 def cmd_validate(args) -> int:
-    from .validation import run_validation
+    from .validation.suite import run_validation
 
     ok = run_validation(fidelity=args.fidelity, wanted=args.case, printer=say)
     return 0 if ok else 1
@@ -266,13 +234,11 @@ def build_parser() -> argparse.ArgumentParser:
                      help="continue the dynamic run in DIR from its last checkpoint (same ranks, same scene)")
     run.set_defaults(func=cmd_run)
 
-    from .pictures import FIELDS
-
     render = sub.add_parser("render", help="pictures of a finished run's deformed film (pyvista, off-screen)")
     render.add_argument("results", help="results directory")
     render.add_argument("--at", action="append", type=_picture_item, metavar="T|first|last|all",
                         help="temperature of a frame to draw (the nearest written one; repeatable; default last)")
-    render.add_argument("--field", choices=list(FIELDS), default="curvature", help="colour by (default curvature)")
+    render.add_argument("--field", choices=list(PICTURE_FIELDS), default="curvature", help="colour by (default curvature)")
     render.add_argument("--animate", action="store_true", help="also an MP4 (ffmpeg) or GIF of every frame")
     render.add_argument("--size", type=_size, default="1200x900", help="WIDTHxHEIGHT in pixels")
     render.set_defaults(func=cmd_render)

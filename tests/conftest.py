@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from lcfilm.cli import configure_logging
+from lcfilm import configure_logging
 
 ROOT = Path(__file__).resolve().parent.parent
 configure_logging(verbose=False, quiet=True)

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from lcfilm.analytical import (
+from lcfilm.validation.analytical import (
     finite_strain_laminate_curvature,
     laminate_curvature,
     splay_curvature,

@@ -10,7 +10,7 @@ continuation follows the path round it, with T falling along the unstable branch
 import numpy as np
 import pytest
 
-from lcfilm.api import solve
+from lcfilm.run.solve import solve
 from lcfilm.scene import (
     Director,
     Geometry,

@@ -7,7 +7,7 @@ import pytest
 from mpi4py import MPI
 
 from lcfilm import _compat
-from lcfilm.kinematics import Solid, lamina_curvatures
+from lcfilm.fem.kinematics import Solid, lamina_curvatures
 
 R = 2.0
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lcfilm.director import cell_directors, director_vectors, in_plane_angle, tilt_and_twist
+from lcfilm.plan.director import cell_directors, director_vectors, in_plane_angle, tilt_and_twist
 from lcfilm.scene import Director, InPlane, Ply
 
 
@@ -48,10 +48,10 @@ def test_layers_take_their_ply_tilt():
 
 def test_dg0_director_field_on_a_film():
     """n⊗n per cell equals the profile at the cell's midpoint thickness fraction."""
-    from lcfilm.api import mesh_spec
-    from lcfilm.fidelity import resolve
-    from lcfilm.forms import FilmProblem
-    from lcfilm.mesh import build_mesh
+    from lcfilm.run.solve import mesh_spec
+    from lcfilm.plan.fidelity import resolve
+    from lcfilm.fem.problem import FilmProblem
+    from lcfilm.fem.mesh import build_mesh
     from lcfilm.scene import Geometry, Model, Scene, Thickness
 
     scene = Scene(geometry=Geometry(length=2.0, width=1.0, thickness=Thickness(kind="linear", start=0.04, end=0.02,

@@ -15,11 +15,11 @@ import pytest
 import tomllib
 from conftest import lcfilm_command, mpirun, run_cli
 
-from lcfilm.api import solve
-from lcfilm.checkpoint import CheckpointError
-from lcfilm.physics.inertia import alpha_parameters
+from lcfilm.run.solve import solve
+from lcfilm.run.checkpoint import CheckpointError
+from lcfilm.fem.terms.inertia import alpha_parameters
 from lcfilm.scene import Scene, SceneError, Solver, Temperature, scene_from_dict
-from lcfilm.scene_loads import Contact, Dynamics
+from lcfilm.scene.loads import Contact, Dynamics
 
 L, H, E, RHO = 10.0, 0.05, 1000.0, 1.2e-9
 # Euler–Bernoulli: ω1 = λ1² √(EI / (ρA L⁴)) per unit width, λ1 = 1.8751 (clamped–free).
@@ -181,11 +181,11 @@ def test_newton_stops_once_its_updates_are_far_below_the_step_error(monkeypatch)
     instead of at a residual 10⁻⁸ of its first: fewer iterations, and an answer that moves by less than that
     update tolerance. Measured here: 309 Newton iterations against 318, the tips 5e-9 mm apart (the update
     tolerance on u_{n+1}: 3.2e-6 mm); on the triangle on the plate 23 % fewer (benchmarks/results/dynamics.md)."""
-    import lcfilm.dynamics
+    import lcfilm.solvers.timestepper
 
     early, period = _damped_cantilever(PERIOD / 4)
-    tolerance = lcfilm.dynamics.NEWTON_UPDATE * early.dynamics["step_error_tolerance_mm"]  # on u_{n+1}, mm
-    monkeypatch.setattr(lcfilm.dynamics, "NEWTON_UPDATE", 0.0)  # the residual test alone
+    tolerance = lcfilm.solvers.timestepper.NEWTON_UPDATE * early.dynamics["step_error_tolerance_mm"]  # on u_{n+1}, mm
+    monkeypatch.setattr(lcfilm.solvers.timestepper, "NEWTON_UPDATE", 0.0)  # the residual test alone
     full, full_period = _damped_cantilever(PERIOD / 4)
     iterations = [sum(s["newton_iterations"] for s in r.steps) for r in (early, full)]
     assert iterations[0] < iterations[1]
@@ -200,8 +200,8 @@ def test_error_controlled_steps_shrink_for_newton_only_beyond_a_multiple_of_its_
     error estimate shortens it by 0.9 (tolerance / e)^{1/3} whatever Newton did."""
     from types import SimpleNamespace
 
-    from lcfilm.continuation import GROWTH, SHRINK
-    from lcfilm.dynamics import NEWTON_TARGET_FACTOR, TimeStepper
+    from lcfilm.solvers.continuation import GROWTH, SHRINK
+    from lcfilm.solvers.timestepper import NEWTON_TARGET_FACTOR, TimeStepper
 
     stepper = TimeStepper.__new__(TimeStepper)  # the controller alone, without a model
     stepper.settings = SimpleNamespace(smallest_step=1e-9, largest_step=1.0)

@@ -12,9 +12,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from lcfilm.analytical import splay_curvature, tapered_spiral_rotation, timoshenko_curvature
-from lcfilm.api import solve
-from lcfilm.checks import SLENDERNESS_LIMIT, scene_warnings
+from lcfilm.validation.analytical import splay_curvature, tapered_spiral_rotation, timoshenko_curvature
+from lcfilm.run.solve import solve
+from lcfilm.plan.checks import SLENDERNESS_LIMIT, scene_warnings
 from lcfilm.scene import Director, Geometry, Material, Scene, SceneError, Solver, Temperature, Thickness
 from lcfilm.validation import bilayer_case, bilayer_finite_strain, compare
 

@@ -6,12 +6,12 @@ import pytest
 import ufl
 
 from lcfilm import _compat
-from lcfilm.api import mesh_spec, solve
-from lcfilm.fidelity import resolve
-from lcfilm.forms import FilmProblem
-from lcfilm.kinematics import rotation_matrix
-from lcfilm.material import material_coefficients
-from lcfilm.mesh import build_mesh
+from lcfilm.run.solve import mesh_spec, solve
+from lcfilm.plan.fidelity import resolve
+from lcfilm.fem.problem import FilmProblem
+from lcfilm.fem.kinematics import rotation_matrix
+from lcfilm.plan.material import material_coefficients
+from lcfilm.fem.mesh import build_mesh
 from lcfilm.scene import Director, Geometry, Material, Model, Scene, Supports, Temperature, Thickness
 
 MATERIAL = Material(E_parallel=2000.0, E_perpendicular=800.0, nu_parallel=0.35, nu_perpendicular=0.4,
@@ -31,7 +31,7 @@ def eigenstrain_energy_scale(scene: Scene) -> float:
     """½ ε*:C:ε* V, the energy the film would store if held flat: what 'stress free' is measured against."""
     par, perp = scene.material.strains(scene.temperature.end)
     c = material_coefficients(scene.material, scene.temperature.end)
-    from lcfilm.material import stress_numpy
+    from lcfilm.plan.material import stress_numpy
 
     n = np.array([1.0, 0, 0])
     eps = perp * np.eye(3) + (par - perp) * np.outer(n, n)

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from lcfilm import analytical
-from lcfilm.fidelity import resolve
-from lcfilm.laminate import stack_response
-from lcfilm.resolution import curvature_estimate
+from lcfilm.validation import analytical
+from lcfilm.plan.fidelity import resolve
+from lcfilm.plan.laminate import stack_response
+from lcfilm.plan.resolution import curvature_estimate
 from lcfilm.scene import Director, Geometry, InPlane, Material, Model, Ply, Scene, Supports, Temperature, Thickness
 
 MATERIAL = Material(E_parallel=1000.0, E_perpendicular=1000.0, nu_parallel=0.3, nu_perpendicular=0.3)

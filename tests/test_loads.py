@@ -13,11 +13,11 @@ import tomllib
 from conftest import run_cli
 from mpi4py import MPI
 
-from lcfilm.api import solve
-from lcfilm.laminate import stack_response
-from lcfilm.metrics import point_angles
+from lcfilm.run.solve import solve
+from lcfilm.plan.laminate import stack_response
+from lcfilm.post.metrics import point_angles
 from lcfilm.scene import Scene, SceneError, Supports, scene_from_dict
-from lcfilm.scene_loads import Contact, Gravity
+from lcfilm.scene.loads import Contact, Gravity
 
 G = 9810.0  # mm/s²
 DENSITY = 1.2e-9  # tonne/mm³

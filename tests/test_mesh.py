@@ -8,7 +8,7 @@ import pytest
 import ufl
 from mpi4py import MPI
 
-from lcfilm.mesh import MeshSpec, build_mesh, cache_dir, ply_index_per_cell
+from lcfilm.fem.mesh import MeshSpec, build_mesh, cache_dir, ply_index_per_cell
 from lcfilm.scene import Geometry, Thickness
 
 

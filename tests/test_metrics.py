@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lcfilm.metrics import centerline_self_contact, centerline_shape
+from lcfilm.post.metrics import centerline_self_contact, centerline_shape
 
 
 def rolled(radius_of, turns: float, n: int = 801):

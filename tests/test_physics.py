@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from lcfilm.analytical import splay_curvature, tapered_spiral_rotation
-from lcfilm.api import solve
-from lcfilm.metrics import windowed_curvature
+from lcfilm.validation.analytical import splay_curvature, tapered_spiral_rotation
+from lcfilm.run.solve import solve
+from lcfilm.post.metrics import windowed_curvature
 from lcfilm.scene import Model, Solver, Temperature, Thickness
 from lcfilm.validation import (
     STATIONS,
@@ -107,11 +107,11 @@ def test_tapered_thickness_curvature_follows_local_thickness():
 def test_mixed_newton_converges_to_the_equilibrium_of_plain_newton():
     """The mixed-integration-point Jacobian changes Newton's path, not its residual: from the mixed solution,
     plain Newton (consistent Jacobian) is already converged and stays put."""
-    from lcfilm.api import mesh_spec
-    from lcfilm.fidelity import resolve
-    from lcfilm.forms import FilmProblem
-    from lcfilm.mesh import build_mesh
-    from lcfilm.solver import NewtonSolver
+    from lcfilm.run.solve import mesh_spec
+    from lcfilm.plan.fidelity import resolve
+    from lcfilm.fem.problem import FilmProblem
+    from lcfilm.fem.mesh import build_mesh
+    from lcfilm.solvers.newton import NewtonSolver
 
     scene = replace(bilayer_scene("newton", 1.0, delta_T=20.0),
                     model=Model(size=1.0, size_across=2.5, cells_through_thickness=1, degree=2))

@@ -115,7 +115,7 @@ def test_plot_of_a_folder_without_summary_fails_clearly(tmp_path):
 
 
 def test_frames_of_a_dynamic_run_are_labelled_by_time_while_it_runs(tmp_path):
-    from lcfilm.pictures import _dynamic
+    from lcfilm.post.pictures import _dynamic
 
     for summary, expected in (({"steps": [{"kinetic_energy": 0.0}]}, True),  # running: no dynamics record yet
                               ({"dynamics": {"energy_growth": 0.0}, "steps": []}, True),

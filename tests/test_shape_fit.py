@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from lcfilm.shape_fit import cross_section_rotation, fit_cone, fit_cylinder, fit_helicoid, fit_plane, fit_shape
+from lcfilm.post.shape_fit import cross_section_rotation, fit_cone, fit_cylinder, fit_helicoid, fit_plane, fit_shape
 
 ROTATION = Rotation.from_rotvec([0.7, -1.1, 0.4]).as_matrix()
 SHIFT = np.array([3.0, -2.0, 1.5])

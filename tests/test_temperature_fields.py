@@ -13,12 +13,12 @@ import tomllib
 from conftest import lcfilm_command, run_cli
 from test_dynamics import _wait_and_kill
 
-from lcfilm.api import solve
-from lcfilm.checks import scene_warnings
-from lcfilm.heat_exchange import time_constants
-from lcfilm.models import choose
+from lcfilm.run.solve import solve
+from lcfilm.plan.checks import scene_warnings
+from lcfilm.plan.heat_exchange import time_constants
+from lcfilm.plan.models import choose
 from lcfilm.scene import Director, Geometry, Ply, Scene, SceneError, Temperature, Thickness, scene_from_dict
-from lcfilm.scene_loads import Dynamics
+from lcfilm.scene.loads import Dynamics
 
 BILAYER = Scene(name="bilayer", geometry=Geometry(length=10.0, width=1.0, thickness=Thickness(value=0.05)),
                 layers=(Ply(fraction=0.5, tilt=90.0), Ply(fraction=0.5, tilt=0.0, index=1)),

@@ -1,0 +1,138 @@
+"""Fidelity levels → explicit discretisation settings.
+
+A film bent to radius r needs cells that each turn through a modest angle:
+solid elements lock in membrane action when a cell subtends a large arc.
+Measured on the seed's tapered bilayer (ΔT = 90 K, 4.7 turns): degree 2 at
+0.43 rad per cell (at the thin tip) was 28 % off in curvature and 4 % at
+0.21 rad, while degree 3 was within 2.7 % at 1.7 rad per cell and at the
+model's finite-strain limit (1.55 %) from 0.85 rad: degree 3 buys the same
+accuracy with 3× fewer DOFs and is the default. The curvature comes from
+the physics, not the outline (``resolution.py``): the natural curvature
+tensor of the local stack from laminate theory (plies, profile, in-plane
+angle, local thickness, over the whole temperature programme) gives the
+rate at which the film's normal turns along x and along y, and an in-plane
+pattern adds the curvature scale of its cone or saddle. Each direction's
+size is the level's angle per cell over that rate, capped by a minimum
+number of cells: along a strip (a rectangle whose stack bends about y alone,
+everywhere: then a few cells across its width suffice), or across any other
+outline. Through the thickness a uniform ply, or a director that does not
+vary, takes one cell; a continuous profile the level's staircase. Explicit
+`[model]` settings override the level's. `benchmarks/fidelity.py` and
+`benchmarks/shapes.py` measure what each costs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .checks import check_model_limits
+from .laminate import uniform_through_thickness
+from .models import choose
+from .resolution import curvature_estimate, outline_span
+from ..scene import Scene
+
+
+@dataclass(frozen=True)
+class Level:
+    radians_per_cell: float  # target bending angle per cell at the estimated largest curvature
+    cells_min: int  # at least this many cells along a strip (a rectangle that bends about y alone)
+    cells_outline: int  # at least this many cells across any other outline (a cone, a twisted ribbon's length)
+    cells_across_width: int  # rectangles: cells across the width
+    cells_per_ply: int
+    cells_continuous: int  # continuous profiles: DG0 cells through the thickness (staircase error 2.7 % at 4,
+    # 0.65 % at 8, 0.29 % at 12 for a 90°→0° splay; 12 costs 5× the DOFs of 8 at degree 3)
+    degree: int
+
+
+LEVELS = {
+    "fast": Level(3.0, 12, 6, 2, 1, 4, 3),
+    "balanced": Level(1.5, 16, 8, 2, 1, 8, 3),
+    "accurate": Level(0.75, 24, 12, 3, 1, 8, 3),
+}
+
+
+@dataclass(frozen=True)
+class Discretisation:
+    size: float
+    size_across: float | None
+    cells_per_ply: tuple[int, ...]
+    degree: int
+    quadrature_degree: int
+    cell: str
+    fidelity: str
+    curvature_estimate: float
+    model: str = "3d"  # 3d | half | section
+    model_reason: str = ""
+    resolution: dict = field(default_factory=dict)  # resolution.CurvatureEstimate.describe()
+
+    def describe(self) -> dict:
+        return {"kind": self.model, "kind_reason": self.model_reason, "fidelity": self.fidelity, "size": self.size,
+                "size_across": self.size_across,
+                "cells_per_ply": list(self.cells_per_ply), "degree": self.degree,
+                "quadrature_degree": self.quadrature_degree, "cell": self.cell,
+                "curvature_estimate": self.curvature_estimate, "resolution": self.resolution}
+
+
+def resolve(scene: Scene) -> Discretisation:
+    model = scene.model
+    level = LEVELS[model.fidelity]
+    geometry = scene.geometry
+    estimate = curvature_estimate(scene)
+    choice = choose(scene)
+    check_model_limits(scene, choice.model)
+    # A section cell costs about a hundredth of a 3D one: the section takes half the bending angle per cell.
+    radians_per_cell = level.radians_per_cell / (2.0 if choice.model == "section" else 1.0)
+
+    def limited(size: float, rate: float) -> float:
+        return min(size, radians_per_cell / rate) if rate > 0 else size
+
+    size_across = None
+    strip = estimate.case in ("cylindrical", "flat")
+    if geometry.shape == "rectangle" and (strip or choice.model == "section"):
+        size = model.size or limited(geometry.length / level.cells_min, estimate.along_x + estimate.metric)
+        if choice.model != "section":
+            size_across = model.size_across or min(max(size, geometry.width / level.cells_across_width),
+                                                   geometry.width)
+    elif geometry.shape == "rectangle":  # bending across the width too: each direction from its own curvature
+        size = model.size or limited(geometry.length / level.cells_outline, estimate.along_x + estimate.metric)
+        size_across = model.size_across or limited(
+            min(geometry.width / level.cells_across_width, geometry.length / level.cells_outline),
+            estimate.along_y + estimate.metric)
+    else:
+        rate = max(estimate.along_x, estimate.along_y) + estimate.metric
+        # Metric-driven shapes (cones, saddles) bend sharply near the pattern's singular point and in a rim
+        # layer ~√(h R) wide: twice the outline's cells (measured on the Modes–Warner disk: benchmarks/results/shapes.md).
+        cells = level.cells_outline * (2 if "metric" in estimate.case else 1)
+        size = model.size or limited(outline_span(geometry) / cells, rate)
+    if scene.layers:
+        per = model.cells_through_thickness or level.cells_per_ply
+        cells = tuple(per for _ in scene.layers)
+    elif uniform_through_thickness(scene):
+        cells = (model.cells_through_thickness or 1,)
+    else:
+        cells = (model.cells_through_thickness or level.cells_continuous,)
+    degree = model.degree or level.degree
+    # Fixed explicitly (UFL's estimate for these forms is needlessly high): a Gauss rule of
+    # degree + 1 points per direction.
+    quadrature = model.quadrature_degree or 2 * degree
+    return Discretisation(size=size, size_across=size_across, cells_per_ply=cells, degree=degree,
+                          quadrature_degree=quadrature, cell=model.cell, fidelity=model.fidelity,
+                          curvature_estimate=estimate.largest, model=choice.model, model_reason=choice.reason,
+                          resolution=estimate.describe())
+
+
+def dofs_estimate(scene: Scene, disc: Discretisation) -> int:
+    """Displacement DOFs of the mesh `resolve` describes (exact for rectangles on hexahedra)."""
+    layers = sum(disc.cells_per_ply)
+    geometry = scene.geometry
+    share = 0.5 if disc.model == "half" else 1.0
+    nx = max(1, math.ceil(geometry.length / disc.size - 1e-9))
+    if disc.model == "section":
+        return 2 * (disc.degree * nx + 1) * (disc.degree * layers + 1)
+    if geometry.shape == "rectangle" and disc.cell == "hexahedron":
+        ny = max(1, math.ceil(share * geometry.width / (disc.size_across or disc.size) - 1e-9))
+        return 3 * (disc.degree * nx + 1) * (disc.degree * ny + 1) * (disc.degree * layers + 1)
+    # gmsh's subdivided quads: about 2 per size² (measured on disks and sectors), triangles about as many.
+    cells_2d = 2.0 * share * geometry.area() / disc.size**2
+    return int(3 * cells_2d * disc.degree**2 * (disc.degree * layers + 1))

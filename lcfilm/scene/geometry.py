@@ -1,0 +1,204 @@
+"""The scene's ``[geometry]``: the film's outline and its thickness h(x, y), and their reader."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import check_keys, point, positive, require, scalars, typed
+
+
+@dataclass(frozen=True)
+class Thickness:
+    """h(x, y): uniform, linear between two points, or radial."""
+
+    kind: str = "uniform"
+    value: float = 0.05  # uniform
+    start: float = 0.0  # linear: h at `start_point`, `end` at `end_point`
+    end: float = 0.0
+    start_point: tuple[float, float] = (0.0, 0.0)
+    end_point: tuple[float, float] = (1.0, 0.0)
+    center: tuple[float, float] = (0.0, 0.0)  # radial: inner at center, outer at radius
+    inner: float = 0.0
+    outer: float = 0.0
+    radius: float = 1.0
+
+    def __post_init__(self):
+        p = "geometry.thickness"
+        require(self.kind in ("uniform", "linear", "radial"), f"{p}.kind",
+                 f"expected 'uniform', 'linear' or 'radial', got {self.kind!r}")
+        if self.kind == "uniform":
+            positive(self.value, p)
+        elif self.kind == "linear":
+            positive(self.start, f"{p}.start")
+            positive(self.end, f"{p}.end")
+            require(self.start_point != self.end_point, f"{p}.to", "expected 'to' to differ from 'from'")
+        else:
+            positive(self.inner, f"{p}.inner")
+            positive(self.outer, f"{p}.outer")
+            positive(self.radius, f"{p}.radius")
+
+    def _weight(self, x, y):
+        if self.kind == "linear":
+            (x0, y0), (x1, y1) = self.start_point, self.end_point
+            d2 = (x1 - x0) ** 2 + (y1 - y0) ** 2
+            s = ((x - x0) * (x1 - x0) + (y - y0) * (y1 - y0)) / d2
+        else:
+            r = np.hypot(x - self.center[0], y - self.center[1])
+            s = r / self.radius
+        return s
+
+    def evaluate(self, x, y):
+        """h at arrays of points (numpy)."""
+        x = np.asarray(x, dtype=float)
+        if self.kind == "uniform":
+            return np.full_like(x, self.value)
+        s = np.clip(self._weight(x, np.asarray(y, dtype=float)), 0.0, 1.0)
+        a, b = (self.start, self.end) if self.kind == "linear" else (self.inner, self.outer)
+        return a + (b - a) * s
+
+    def minimum(self) -> float:
+        return self.value if self.kind == "uniform" else min(
+            (self.start, self.end) if self.kind == "linear" else (self.inner, self.outer))
+
+
+@dataclass(frozen=True)
+class Geometry:
+    shape: str = "rectangle"
+    length: float = 20.0
+    width: float = 5.0
+    vertices: tuple[tuple[float, float], ...] = ()
+    radius: float = 10.0
+    angle: float = 90.0
+    thickness: Thickness = field(default_factory=Thickness)
+
+    def __post_init__(self):
+        p = "geometry"
+        require(self.shape in ("rectangle", "polygon", "disk", "sector"), f"{p}.shape",
+                 f"expected 'rectangle', 'polygon', 'disk' or 'sector', got {self.shape!r}")
+        if self.shape == "rectangle":
+            positive(self.length, f"{p}.length")
+            positive(self.width, f"{p}.width")
+        elif self.shape == "polygon":
+            require(len(self.vertices) >= 3, f"{p}.vertices", "expected at least three [x, y] vertices")
+            require(abs(_polygon_area(self.vertices)) > 0, f"{p}.vertices", "expected a polygon of non-zero area")
+            crossing = _first_crossing(self.vertices)
+            require(crossing is None, f"{p}.vertices", "expected a simple polygon (no edge crossing another), "
+                     f"but edges {crossing} cross")
+        else:
+            positive(self.radius, f"{p}.radius")
+            if self.shape == "sector":
+                require(isinstance(self.angle, (int, float)) and 0 < self.angle < 360, f"{p}.angle",
+                         f"expected an angle in (0, 360) degrees, got {self.angle!r}")
+        require(isinstance(self.thickness, Thickness), f"{p}.thickness", "expected a Thickness")
+
+    def mesh_key(self) -> dict:
+        """What the thickness-fraction mesh depends on (not the thickness)."""
+        return {"shape": self.shape, "length": self.length, "width": self.width,
+                "vertices": [list(v) for v in self.vertices], "radius": self.radius, "angle": self.angle}
+
+    def area(self) -> float:
+        if self.shape == "rectangle":
+            return self.length * self.width
+        if self.shape == "polygon":
+            return abs(_polygon_area(self.vertices))
+        if self.shape == "disk":
+            return math.pi * self.radius**2
+        return 0.5 * math.radians(self.angle) * self.radius**2
+
+    def in_plane_extent(self) -> float:
+        """Smallest in-plane dimension: the scale fidelity sizes refer to."""
+        if self.shape == "rectangle":
+            return min(self.length, self.width)
+        if self.shape == "polygon":
+            xs = [v[0] for v in self.vertices]
+            ys = [v[1] for v in self.vertices]
+            return min(max(xs) - min(xs), max(ys) - min(ys))
+        return self.radius
+
+    def default_centerline(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        if self.shape == "rectangle":
+            return ((0.0, 0.0), (self.length, 0.0))
+        if self.shape == "polygon":
+            # Along x at mid-height, between the outline's first and last crossings of that line (a skewed
+            # outline, a parallelogram, does not reach its extreme x there).
+            ys = [v[1] for v in self.vertices]
+            yc = 0.5 * (min(ys) + max(ys))
+            xs = []
+            for (x0, y0), (x1, y1) in zip(self.vertices, self.vertices[1:] + self.vertices[:1]):
+                if y0 == y1 == yc:
+                    xs += [x0, x1]
+                elif min(y0, y1) <= yc <= max(y0, y1) and y0 != y1:
+                    xs.append(x0 + (yc - y0) * (x1 - x0) / (y1 - y0))
+            return ((min(xs), yc), (max(xs), yc))
+        if self.shape == "disk":
+            return ((-self.radius, 0.0), (self.radius, 0.0))
+        half = math.radians(self.angle) / 2
+        return ((0.0, 0.0), (self.radius * math.cos(half), self.radius * math.sin(half)))
+
+
+def _first_crossing(vertices) -> tuple[int, int] | None:
+    """The first pair of non-adjacent edges (i, j) that touch or cross (edge i joins vertex i to i + 1)."""
+    v = np.asarray(vertices, dtype=float)
+    n = len(v)
+    scale = np.abs(v).max() or 1.0
+
+    def orientation(a, b, c):
+        value = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        return 0 if abs(value) <= 1e-12 * scale**2 else (1 if value > 0 else -1)
+
+    def on_segment(a, b, c):  # c on segment ab, given collinear
+        return min(a[0], b[0]) - 1e-12 * scale <= c[0] <= max(a[0], b[0]) + 1e-12 * scale and \
+            min(a[1], b[1]) - 1e-12 * scale <= c[1] <= max(a[1], b[1]) + 1e-12 * scale
+
+    for i in range(n):
+        p1, p2 = v[i], v[(i + 1) % n]
+        for j in range(i + 1, n):
+            if j == i + 1 or (i == 0 and j == n - 1):
+                continue  # neighbours share a vertex
+            q1, q2 = v[j], v[(j + 1) % n]
+            o = (orientation(p1, p2, q1), orientation(p1, p2, q2), orientation(q1, q2, p1), orientation(q1, q2, p2))
+            if (o[0] != o[1] and o[2] != o[3]) or any(
+                    k == 0 and on_segment(*segment) for k, segment in
+                    zip(o, ((p1, p2, q1), (p1, p2, q2), (q1, q2, p1), (q1, q2, p2)))):
+                return (i, j)
+    return None
+
+
+def _polygon_area(vertices) -> float:
+    return 0.5 * sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(vertices, vertices[1:] + vertices[:1]))
+
+
+def thickness_from_value(value, path: str) -> Thickness:
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        positive(value, path)
+        return Thickness(kind="uniform", value=float(value))
+    check_keys(value, {"kind", "value", "start", "end", "from", "to", "center", "inner", "outer", "radius"}, path)
+    kind = typed(value, "kind", str, path, "uniform")
+    kwargs = scalars(value, {"value": float, "start": float, "end": float, "inner": float, "outer": float,
+                              "radius": float}, path)
+    if "from" in value:
+        kwargs["start_point"] = point(value["from"], f"{path}.from")
+    if "to" in value:
+        kwargs["end_point"] = point(value["to"], f"{path}.to")
+    if "center" in value:
+        kwargs["center"] = point(value["center"], f"{path}.center")
+    required = {"uniform": ("value",), "linear": ("start", "end", "from", "to"),
+                "radial": ("inner", "outer", "radius")}.get(kind, ())
+    for key in required:
+        require(key in value, f"{path}.{key}", f"required for kind = {kind!r}")
+    return Thickness(kind=kind, **kwargs)
+
+
+def geometry_from_dict(data: dict) -> Geometry:
+    p = "geometry"
+    check_keys(data, {"shape", "length", "width", "vertices", "radius", "angle", "thickness"}, p)
+    kwargs = scalars(data, {"shape": str, "length": float, "width": float, "radius": float, "angle": float}, p)
+    if "vertices" in data:
+        require(isinstance(data["vertices"], list), f"{p}.vertices", "expected a list of [x, y]")
+        kwargs["vertices"] = tuple(point(v, f"{p}.vertices[{i}]") for i, v in enumerate(data["vertices"]))
+    require("thickness" in data, f"{p}.thickness", "required: a number (mm) or a thickness table")
+    kwargs["thickness"] = thickness_from_value(data["thickness"], f"{p}.thickness")
+    return Geometry(**kwargs)
