@@ -60,9 +60,9 @@ def test_dg0_director_field_on_a_film():
                                                                                                    cells_through_thickness=4))
     disc = resolve(scene)
     problem = FilmProblem(scene, build_mesh(mesh_spec(scene, disc)), disc)
-    zeta = problem.zeta
+    zeta = problem.cells.zeta
     assert np.allclose(np.sort(np.unique(np.round(zeta, 9))), [0.125, 0.375, 0.625, 0.875])
     theta = np.radians(90.0 * (1 - zeta))
-    N = problem.N.x.array.reshape(-1, 3, 3)[problem.cell_dofs_scalar]
+    N = problem.material.N.x.array.reshape(-1, 3, 3)[problem.material.cell_dofs]
     assert np.allclose(N[:, 2, 2], np.sin(theta) ** 2)
     assert np.allclose(N[:, 0, 2], np.sin(theta) * np.cos(theta))

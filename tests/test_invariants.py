@@ -43,7 +43,7 @@ def test_free_expansion_of_a_single_director_film_is_stress_free():
     scene = tilted_film()
     result = solve(scene)
     assert result.completed, result.message
-    energy = result.problem.energy()
+    energy = result.problem.quantities.energy()
     assert energy < 1e-10 * eigenstrain_energy_scale(scene)
     assert abs(result.final["turns"]) < 1e-8
     # Homogeneous stretch: along x the film's length changes by the stress-free stretch of its x fibre.
@@ -63,12 +63,12 @@ def test_energy_is_unchanged_by_a_rigid_rotation():
     X = ufl.SpatialCoordinate(problem.mesh)
     bend = ufl.as_vector([0.01 * X[0] * X[1], 0.02 * X[1] ** 2 - 0.01 * X[2], 0.03 * X[0] ** 2 + 0.1 * X[2] * X[0]])
     _compat.interpolate_expression(problem.u, bend)
-    energy = problem.energy()
+    energy = problem.quantities.energy()
     assert energy > 0
     R = rotation_matrix([1.0, 2.0, -0.5], 2.1)
     rotated = ufl.dot(ufl.as_matrix(R.tolist()), X + bend) - X
     _compat.interpolate_expression(problem.u, rotated)
-    assert problem.energy() == pytest.approx(energy, rel=1e-10)
+    assert problem.quantities.energy() == pytest.approx(energy, rel=1e-10)
 
 
 def test_zero_displacement_holds_the_eigenstrain_energy():
@@ -78,5 +78,5 @@ def test_zero_displacement_holds_the_eigenstrain_energy():
     problem = FilmProblem(scene, build_mesh(mesh_spec(scene, disc)), disc)
     problem.set_temperature(scene.temperature.end)
     problem.u.x.array[:] = 0.0
-    assert problem.energy() == pytest.approx(eigenstrain_energy_scale(scene), rel=1e-10)
+    assert problem.quantities.energy() == pytest.approx(eigenstrain_energy_scale(scene), rel=1e-10)
     assert isinstance(problem.u, dolfinx.fem.Function)

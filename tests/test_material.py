@@ -5,7 +5,8 @@ import pytest
 import ufl
 from mpi4py import MPI
 
-from lcfilm.plan.material import coefficients, stress, stress_numpy, voigt_stiffness_axis1
+from lcfilm.fem.constitutive import stress
+from lcfilm.plan.material import coefficients, stress_numpy, voigt_stiffness_axis1
 
 CONSTANTS = [
     (1000.0, 1000.0, 0.3, 0.3, 1000.0 / 2.6),  # isotropic

@@ -182,9 +182,9 @@ def test_large_rotation_matches_the_finite_strain_laminate():
     # centerline over a window divided by the window's deformed length (measured 0.34 % apart: the cells
     # sit at y = ±1.25 mm, the centerline at y = 0).
     problem = result.problem
-    kappa = problem.curvature_fields()["curvature"].x.array[problem.cell_dofs_scalar]
+    kappa = problem.quantities.curvature_fields()["curvature"].x.array[problem.material.cell_dofs]
     owned = problem.mesh.topology.index_map(3).size_local
-    x = problem.midpoints[:owned, 0]
+    x = problem.cells.midpoints[:owned, 0]
     window = (x > 5.5) & (x < 8.5)
     comm = problem.comm
     radius_sum = comm.allreduce(np.sum(1.0 / kappa[:owned][window]), op=MPI.SUM)
@@ -195,7 +195,7 @@ def test_large_rotation_matches_the_finite_strain_laminate():
     s_in = shape.s[inside]
     rotation = windowed_curvature(shape, np.array([7.0]), 0.5 * (s_in[-1] - s_in[0]))[0] * (s_in[-1] - s_in[0])
     assert radius_field == pytest.approx(deformed_length / rotation, rel=5e-3)
-    gauss = problem.curvature_fields()["gaussian_curvature"].x.array[problem.cell_dofs_scalar][:owned][window]
+    gauss = problem.quantities.curvature_fields()["gaussian_curvature"].x.array[problem.material.cell_dofs][:owned][window]
     assert np.max(np.abs(gauss)) < 0.05 * np.min(kappa[:owned][window]) ** 2  # a cylinder
 
 

@@ -131,8 +131,8 @@ def test_radial_pattern_gives_negative_gaussian_curvature():
     result = solve(disk("radial"))
     assert result.completed and result.stability["events"][0]["kind"] == "bifurcation"
     problem = result.problem
-    gauss = problem.curvature_fields()["gaussian_curvature"].x.array[problem.cell_dofs_scalar]
-    r = np.hypot(problem.midpoints[:, 0], problem.midpoints[:, 1])
+    gauss = problem.quantities.curvature_fields()["gaussian_curvature"].x.array[problem.material.cell_dofs]
+    r = np.hypot(problem.cells.midpoints[:, 0], problem.cells.midpoints[:, 1])
     annulus = (r > 0.3 * RADIUS) & (r < 0.8 * RADIUS)
     local = np.array([gauss[annulus].sum(), annulus.sum()], dtype=float)
     total = problem.comm.allreduce(local)

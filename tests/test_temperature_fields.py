@@ -38,9 +38,9 @@ def test_a_linear_temperature_rolls_the_strip_as_its_mean_does():
     assert field.final["temperature_max"] == pytest.approx(30.0, abs=0.5)
     # The curvature follows the temperature: the hot end curls more (the cell values, not the mean).
     problem = field.problem
-    kappa = problem.curvature_fields()["curvature"].x.array[problem.cell_dofs_scalar]
-    rise = problem.temperature_cells - 20.0  # above the reference temperature, per cell
-    x = problem.midpoints[:, 0]
+    kappa = problem.quantities.curvature_fields()["curvature"].x.array[problem.material.cell_dofs]
+    rise = problem.thermal.cell_values - 20.0  # above the reference temperature, per cell
+    x = problem.cells.midpoints[:, 0]
     hot, cold = x > 7.0, x < 3.0
     assert kappa[hot].mean() / kappa[cold].mean() == pytest.approx(rise[hot].mean() / rise[cold].mean(), rel=0.05)
 
@@ -152,8 +152,8 @@ def test_hot_plate_falls_linearly_with_the_distance_from_the_contact_region():
     x = problem.kin.reference_points(problem.V.tabulate_dof_coordinates())[:, 0]
     problem.u.x.array[:] = 0.0
     problem.u.x.array[block - 1::block] = 5e-4 * x
-    T = problem.temperature_at(0.0)
-    midpoint_x = problem.midpoints[:, 0]
+    T = problem.thermal.at(0.0)
+    midpoint_x = problem.cells.midpoints[:, 0]
     expected = 70.0 - 37.0 * np.clip((midpoint_x - 2.0) / 5.0, 0.0, 1.0)
     cell = problem.disc.size
     assert np.abs(T - expected).max() <= 37.0 * 0.5 * cell / 5.0 + 1e-9
@@ -169,9 +169,9 @@ def test_hot_plate_keeps_the_last_contact_region_while_the_film_is_off_the_plate
     x = problem.kin.reference_points(problem.V.tabulate_dof_coordinates())[:, 0]
     problem.u.x.array[:] = 0.0
     problem.u.x.array[block - 1::block] = 5e-4 * x
-    touching = problem.temperature_at(0.0)
+    touching = problem.thermal.at(0.0)
     problem.u.x.array[block - 1::block] += 1.0
-    assert np.array_equal(problem.temperature_at(0.0), touching)
+    assert np.array_equal(problem.thermal.at(0.0), touching)
     assert touching.min() == pytest.approx(33.0) and touching.max() == 70.0
 
 

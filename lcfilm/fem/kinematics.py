@@ -1,10 +1,13 @@
-"""Large-rotation kinematics in pure UFL, for the 3D film and for its x–z section.
+"""Large-rotation kinematics in pure UFL, for the 3D film, its mirror half and its x–z section.
 
 Every measure is written on the 3×3 displacement gradient H = ∂u/∂X, so the
-3D model and the section model share one set of formulas: a ``Kinematics``
-object turns the mesh's displacement (3 components on a 3D mesh, 2 on the
+models share one set of formulas. A model's kinematics is an object the problem
+is given: it turns the mesh's displacement (3 components on a 3D mesh, 2 on the
 section's x–z mesh) into a 3-vector and its gradient into the 3×3 H (the
-section's ∂/∂Y column is zero: nothing varies across the width).
+section's ∂/∂Y column is zero: nothing varies across the width), and it says
+what the model is of the whole film (``energy_factor``), whether its strain is
+completed by plane stress, whether it has a mirror plane, and which point
+constraints remove its rigid motions.
 """
 
 from __future__ import annotations
@@ -15,12 +18,33 @@ import numpy as np
 import ufl
 
 
+# Point constraints: (where, displacement components held there) — see ``rigid_constraints``.
+Constraints = list[tuple[np.ndarray, tuple[int, ...]]]
+
+
 @dataclass(frozen=True)
 class Solid:
-    """The 3D film: mesh coordinates (X, Y, Z), displacement (u_x, u_y, u_z)."""
+    """The 3D film: mesh coordinates (X, Y, Z), displacement (u_x, u_y, u_z). ``mirror``: the half model,
+    y ≥ 0 of a film mirror-symmetric about y = 0, whose mirror plane holds u_y = 0."""
 
     name: str = "3d"
     gdim: int = 3
+    mirror: bool = False
+    plane_stress: bool = False
+
+    def energy_factor(self, geometry) -> float:
+        """What one model's integral is of the whole film: the half is one of two mirror images."""
+        return 2.0 if self.mirror else 1.0
+
+    def rigid_constraints(self, bottom, along_x, across, in_plane_only: bool) -> Constraints:
+        """Statically determinate point constraints: 3-2-1 on the film; on the half, whose mirror plane holds
+        y, translations in x and z and the rotation about y. ``in_plane_only`` (a film on a plate, which
+        holds it out of plane): the in-plane translations and the rotation about z."""
+        if self.mirror:
+            return [(bottom, (0,))] if in_plane_only else [(bottom, (0, 2)), (along_x, (2,))]
+        if in_plane_only:
+            return [(bottom, (0, 1)), (along_x, (1,))]
+        return [(bottom, (0, 1, 2)), (along_x, (1, 2)), (across, (2,))]
 
     def vector(self, w):
         return w
@@ -47,6 +71,16 @@ class Section:
 
     name: str = "section"
     gdim: int = 2
+    mirror: bool = False
+    plane_stress: bool = True  # a narrow strip: S_yy = 0 fixes the strain across it
+
+    def energy_factor(self, geometry) -> float:
+        """The section is per unit width."""
+        return geometry.width
+
+    def rigid_constraints(self, bottom, along_x, across, in_plane_only: bool) -> Constraints:
+        """Components (x, z): both at one point and z at another; on a plate, x alone."""
+        return [(bottom, (0,))] if in_plane_only else [(bottom, (0, 1)), (along_x, (1,))]
 
     def vector(self, w):
         return ufl.as_vector([w[0], 0.0, w[1]]) if ufl.shape(w) == (2,) else w
@@ -69,9 +103,12 @@ class Section:
         return np.column_stack([v[:, 0], np.zeros(len(v)), v[:, 1]])
 
 
+KINEMATICS = {"3d": Solid(), "half": Solid(name="half", mirror=True), "section": Section()}
+
+
 def kinematics(name: str):
     """The kinematics of a model kind ("3d", "half" or "section")."""
-    return Section() if name == "section" else Solid()
+    return KINEMATICS[name]
 
 
 def displacement_gradient(kin, u):

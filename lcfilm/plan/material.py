@@ -1,4 +1,4 @@
-"""Transversely isotropic St Venant–Kirchhoff material with thermal eigenstrain.
+"""Transversely isotropic St Venant–Kirchhoff material with thermal eigenstrain: its numbers (numpy).
 
 Stiffness in tensor form about the director's structural tensor N = n⊗n
 (Spencer's representation):
@@ -8,7 +8,7 @@ Stiffness in tensor form about the director's structural tensor N = n⊗n
 
 with the five coefficients (λ, μT, μL, a, b) computed from the engineering
 constants E∥, E⊥, ν∥, ν⊥, G∥ (G⊥ = E⊥ / (2 (1 + ν⊥))).
-Eigenstrain ε* = ε⊥ I + (ε∥ − ε⊥) N.
+Eigenstrain ε* = ε⊥ I + (ε∥ − ε⊥) N. The same law in UFL is ``fem.constitutive``.
 """
 
 from __future__ import annotations
@@ -16,7 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import ufl
 
 from ..scene import Material
 
@@ -88,33 +87,9 @@ def material_coefficients(material: Material, T: float) -> StiffnessCoefficients
     return coefficients(E1, E2, material.nu_parallel, material.nu_perpendicular, material.shear_modulus(E1, E2))
 
 
-def stress(e, N, lam, mu_T, mu_L, a, b):
-    """Second Piola–Kirchhoff stress S = C(N) : e (pure UFL; also works on numpy via ufl-free callers)."""
-    I = ufl.Identity(3)
-    trN = ufl.inner(e, N)
-    return (lam * ufl.tr(e) * I + 2.0 * mu_T * e + a * (trN * I + ufl.tr(e) * N)
-            + 2.0 * (mu_L - mu_T) * (e * N + N * e) + b * trN * N)
-
-
 def stress_numpy(e: np.ndarray, N: np.ndarray, c: StiffnessCoefficients) -> np.ndarray:
     """The same stress on 3x3 numpy arrays (used by tests and checks)."""
     I = np.eye(3)
     trN = np.tensordot(e, N)
     return (c.lam * np.trace(e) * I + 2.0 * c.mu_T * e + c.a * (trN * I + np.trace(e) * N)
             + 2.0 * (c.mu_L - c.mu_T) * (e @ N + N @ e) + c.b * trN * N)
-
-
-def plane_stress_completion(e, N, lam, mu_T, mu_L, a, b):
-    """e + t e_y⊗e_y with the t that makes S_yy = 0: the strain across a narrow strip's section.
-
-    The stress is linear in the strain, so t = −S(e)_yy / S(e_y⊗e_y)_yy is exact; the same map applied
-    to a strain variation gives its consistent linearisation (the plane-stress reduced stiffness).
-    """
-    Y = ufl.as_matrix([[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]])
-    C = (N, lam, mu_T, mu_L, a, b)
-    return e - stress(e, *C)[1, 1] / stress(Y, *C)[1, 1] * Y
-
-
-def eigenstrain(N, eps_parallel, eps_perpendicular):
-    """ε* = ε⊥ I + (ε∥ − ε⊥) N."""
-    return eps_perpendicular * ufl.Identity(3) + (eps_parallel - eps_perpendicular) * N

@@ -104,17 +104,17 @@ class ResultsWriter:
 
     def _setup_vtk(self, problem) -> None:
         # Cell data as scalar DG0 fields: dolfinx 0.5's VTK writer takes only scalar DG0 as cell data.
-        Q = problem.ply_id.function_space
-        cells = problem.cell_dofs_scalar
+        Q = problem.material.ply_id.function_space
+        cells = problem.material.cell_dofs
         self.cell_fields = []
         for k, name in enumerate(("director_x", "director_y", "director_z")):
             field = dolfinx.fem.Function(Q, name=name)
-            field.x.array[cells] = problem.directors[:, k]
+            field.x.array[cells] = problem.cells.directors[:, k]
             self.cell_fields.append(field)
         tilt = dolfinx.fem.Function(Q, name="director_tilt_deg")
-        tilt.x.array[cells] = np.degrees(np.arcsin(np.clip(np.abs(problem.directors[:, 2]), 0.0, 1.0)))
+        tilt.x.array[cells] = np.degrees(np.arcsin(np.clip(np.abs(problem.cells.directors[:, 2]), 0.0, 1.0)))
         self.temperature_field = dolfinx.fem.Function(Q, name="temperature")
-        self.cell_fields += [tilt, self.temperature_field, problem.ply_id]
+        self.cell_fields += [tilt, self.temperature_field, problem.material.ply_id]
         model = problem.disc.model
         if model == "section":
             self._frames = SectionFrames(problem, self.directory, self._resume_label)
@@ -156,13 +156,13 @@ class ResultsWriter:
         by default the temperature."""
         if self._frames is None:
             return
-        cells = self.problem.temperature_cells  # a temperature field: its cell values, not their mean
+        cells = self.problem.thermal.cell_values  # a temperature field: its cell values, not their mean
         if cells is None:
             self.temperature_field.x.array[:] = temperature
         else:
-            self.temperature_field.x.array[self.problem.cell_dofs_scalar] = cells
+            self.temperature_field.x.array[self.problem.material.cell_dofs] = cells
         temperature = temperature if label is None else label
-        curvatures = list(self.problem.curvature_fields().values())
+        curvatures = list(self.problem.quantities.curvature_fields().values())
         if self._vtk is not None:
             if self.curved_u is not self.problem.u:
                 self.curved_u.interpolate(self.problem.u)
@@ -246,7 +246,7 @@ class VertexFrames:
     def write(self, temperature: float, cell_fields: dict) -> None:
         self.vertex_u.interpolate(self.problem.u)
         u = self.vertex_u.x.array.reshape(-1, 3)[self.node_p1]
-        cell_values = {name: f.x.array[self.problem.cell_dofs_scalar[: self.owned_cells]]
+        cell_values = {name: f.x.array[self.problem.material.cell_dofs[: self.owned_cells]]
                        for name, f in cell_fields.items()}
         pieces = self.comm.gather((self.node_global, self.node_x, u, self.cells_global, cell_values), root=0)
         if self.comm.rank != 0:

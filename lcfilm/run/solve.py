@@ -94,18 +94,18 @@ def mesh_spec(scene: Scene, disc: fidelity.Discretisation) -> MeshSpec:
 
 def _record(step: int, outcome: StepOutcome | None, problem: FilmProblem, shape: CenterlineShape,
             markers: Markers | None) -> dict:
-    low, high = problem.temperature_range()
+    low, high = problem.thermal.range()
     record = {"step": step, "time": problem.time, "temperature": problem.temperature, "temperature_min": low,
               "temperature_max": high,
               "newton_iterations": outcome.newton_iterations if outcome else 0,
               "turns": shape.turns, "mean_curvature": shape.mean_curvature, "tip": shape.tip.tolist(),
-              "energy": problem.energy(), "step_wall_time_s": outcome.wall_time_s if outcome else 0.0,
+              "energy": problem.quantities.energy(), "step_wall_time_s": outcome.wall_time_s if outcome else 0.0,
               "arc_length": outcome.arc_length if outcome else 0.0}
     if markers is not None:
         record["markers"] = markers.positions(problem.u).tolist()
     if problem.terms:
         record["load_factor"] = float(problem.load_factor.value)
-        record.update(problem.term_values())
+        record.update(problem.quantities.term_values())
     if problem.inertia is not None:
         record["total_energy"] = record["energy"] + sum(record.get(k, 0.0) for k in (
             "kinetic_energy", "gravity_energy", "contact_energy"))
@@ -286,7 +286,7 @@ def _force_scaled(problem: FilmProblem, petsc_options: dict | None) -> dict:
     settings = problem.scene.solver
     given = {key.lstrip("-") for key, _ in settings.petsc_options} | {k.lstrip("-") for k in options}
     explicit = settings.atol != type(settings)().atol  # a solver.atol of the scene's own is kept
-    weight = problem.weight()
+    weight = problem.quantities.weight()
     if weight > 0 and "snes_atol" not in given and not explicit:
         options["snes_atol"] = min(problem.scene.solver.atol, WEIGHT_TOLERANCE * weight)
     return options

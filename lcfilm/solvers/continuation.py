@@ -161,7 +161,7 @@ class LoadRamp:
         step = 1.0
         while converged < 1.0:
             target = min(1.0, converged + step)
-            start = problem.temperature_state
+            start = problem.thermal.state
             problem.apply_ramp(target)
             tick = time.perf_counter()
             report = self.solver.solve(start)
@@ -213,7 +213,7 @@ class ArcLengthContinuation:
         self.stability = stability  # a stability.StabilityMonitor (records, never switches), or None
         create = solver.b.duplicate
         self.rhs, self.a, self.b, self.du, self.t_u, self.u_n, self.b_T = (create() for _ in range(7))
-        self.dRdT_form = dolfinx.fem.form(problem.temperature_derivative_form)
+        self.dRdT_form = dolfinx.fem.form(problem.forms.temperature_derivative)
         self.arc_length = 0.0
 
     def _assemble_dRdT(self) -> None:

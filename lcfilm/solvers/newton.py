@@ -82,8 +82,8 @@ class NewtonSolver:
         self.krylov = settings.newton == "krylov" or (settings.newton == "auto" and problem.scene.dynamics is not None
                                                       and dofs >= KRYLOV_MIN_DOFS)
         self._refresh = True  # Newton–Krylov: assemble and factorise the preconditioner at the next chance
-        self.residual = dolfinx.fem.form(problem.residual_form)
-        self.jacobian = dolfinx.fem.form(problem.jacobian_form)
+        self.residual = dolfinx.fem.form(problem.forms.residual)
+        self.jacobian = dolfinx.fem.form(problem.forms.jacobian)
         self.b = dolfinx.fem.petsc.create_vector(self.residual)
         self.A = dolfinx.fem.petsc.create_matrix(self.jacobian)
         self.x = dolfinx.fem.petsc.create_vector(self.residual)
@@ -244,7 +244,7 @@ class NewtonSolver:
         else:
             # Later iterations: the stress the previous iterate's linearised strain predicts, at the
             # iterate's temperature (which moves during arc-length continuation).
-            problem.set_stress_temperature(problem.temperature_state)
+            problem.material.set_stress_temperature(problem.thermal.state)
             self.x_last.copy(base)
         problem.u_base.x.scatter_forward()
         x.copy(self.x_last)
@@ -276,7 +276,7 @@ class NewtonSolver:
         norm = self.snes.getFunctionNorm()
         self._to_function(self.x)
         if self.mixed:
-            problem.set_stress_temperature(problem.temperature_state)
+            problem.material.set_stress_temperature(problem.thermal.state)
         return SolveReport(converged=reason > 0, iterations=iterations, reason=reason, residual_norm=norm)
 
     def begin_step(self, start_temperature, base=None) -> None:
@@ -285,7 +285,7 @@ class NewtonSolver:
         _compat.petsc_vec(problem.u if base is None else base).copy(_compat.petsc_vec(problem.u_base))
         problem.u_base.x.scatter_forward()
         if self.mixed:
-            problem.set_stress_temperature(start_temperature)
+            problem.material.set_stress_temperature(start_temperature)
         self._first_jacobian = True
 
     def time_split(self) -> dict:

@@ -87,7 +87,7 @@ class StabilityMonitor:
             options[self._prefix + key] = value
         self.ksp.setOptionsPrefix(self._prefix)
         self.ksp.setFromOptions()
-        self.dRdT = dolfinx.fem.form(problem.temperature_derivative_form)
+        self.dRdT = dolfinx.fem.form(problem.forms.temperature_derivative)
         self.mode = solver.b.duplicate()
         self.work = solver.b.duplicate()
         self.b_T = solver.b.duplicate()
@@ -107,7 +107,7 @@ class StabilityMonitor:
         u_vec = _compat.petsc_vec(problem.u)
         u_vec.copy(_compat.petsc_vec(problem.u_base))
         problem.u_base.x.scatter_forward()
-        problem.set_stress_temperature(problem.temperature)
+        problem.material.set_stress_temperature(problem.temperature)
         self.K.zeroEntries()
         dolfinx.fem.petsc.assemble_matrix(self.K, solver.jacobian, bcs=problem.bcs)
         self.K.assemble()

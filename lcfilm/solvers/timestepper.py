@@ -90,7 +90,7 @@ class TimeStepper:
         """a_0 from M a_0 = −R(u_0) (gravity, contact, elastic forces at the start; zero on the supports)."""
         problem = self.problem
         mass = dolfinx.fem.form(self.inertia.mass_form())
-        rhs_form = dolfinx.fem.form(problem.static_residual_form)
+        rhs_form = dolfinx.fem.form(problem.forms.static_residual)
         M = dolfinx.fem.petsc.assemble_matrix(mass, bcs=problem.bcs)
         M.assemble()
         b = dolfinx.fem.petsc.assemble_vector(rhs_form)
@@ -114,10 +114,10 @@ class TimeStepper:
         i = self.inertia
         state = {"u": self.problem.u.x.array.copy(), "v": i.v_n.x.array.copy(), "a": i.a_n.x.array.copy(),
                  "time": self.time, "step": self.step, "largest_step_error": self.largest_error}
-        if self.problem.heat is not None:
-            state["heat"] = self.problem.heat.values.copy()
-        if self.problem.contact_region is not None:
-            state["contact_region"] = self.problem.contact_region.copy()
+        if self.problem.thermal.heat is not None:
+            state["heat"] = self.problem.thermal.heat.values.copy()
+        if self.problem.thermal.contact_region is not None:
+            state["contact_region"] = self.problem.thermal.contact_region.copy()
         return state
 
     def restore(self, state: dict) -> None:
@@ -133,19 +133,19 @@ class TimeStepper:
         i.u_n.x.scatter_forward()
         self.time, self.step = float(state["time"]), float(state["step"])
         self.largest_error = float(state["largest_step_error"])
-        if self.problem.heat is not None:
+        if self.problem.thermal.heat is not None:
             heat = state.get("heat")
-            if heat is None or len(heat) != len(self.problem.heat.values):
+            if heat is None or len(heat) != len(self.problem.thermal.heat.values):
                 raise CheckpointError("the checkpoint holds no lagging temperatures (heat exchange, hot-plate "
                                       "lag) for this model's cells")
-            self.problem.heat.values = np.asarray(heat, dtype=float).copy()
+            self.problem.thermal.heat.values = np.asarray(heat, dtype=float).copy()
         if "contact_region" in state:
-            self.problem.contact_region = np.asarray(state["contact_region"], dtype=float).copy()
+            self.problem.thermal.contact_region = np.asarray(state["contact_region"], dtype=float).copy()
         self._set_time(self.time)
 
     def _set_time(self, t: float) -> None:
         self.problem.time = t
-        self.problem.set_temperature(self.problem.temperature_at(t))
+        self.problem.set_temperature(self.problem.thermal.at(t))
 
     # ------------------------------------------------------------------ step control
     def _local_error(self, a_new: np.ndarray, a_old: np.ndarray, dt: float, beta: float) -> float:
@@ -189,9 +189,9 @@ class TimeStepper:
             dt = remaining if remaining <= 1.05 * self.step else self.step
             u_n.x.array[:] = u.x.array
             inertia.dt.value = dt
-            T_start = problem.temperature_state
+            T_start = problem.thermal.state
             # The balance holds at t_{n+1−αf}; Newton starts from the constant-velocity prediction there.
-            problem.set_temperature(problem.temperature_at(self.time + (1.0 - af) * dt))
+            problem.set_temperature(problem.thermal.at(self.time + (1.0 - af) * dt))
             u.x.array[:] = u_n.x.array + (1.0 - af) * dt * v_n.x.array
             u.x.scatter_forward()
             tick = time.perf_counter()
@@ -216,8 +216,8 @@ class TimeStepper:
                 for function in (u, u_n, v_n, a_n):
                     function.x.scatter_forward()
                 self.time += dt
-                if problem.heat is not None:
-                    problem.advance_heat(dt, self.time)
+                if problem.thermal.heat is not None:
+                    problem.thermal.advance_heat(dt, self.time)
                 self._set_time(self.time)
                 outcome = StepOutcome(temperature=problem.temperature, newton_iterations=report.iterations,
                                       step=dt, wall_time_s=elapsed, time=self.time)
