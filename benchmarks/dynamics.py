@@ -1,7 +1,7 @@
 """Cost of time integration at every fidelity: steps, Newton iterations per step, seconds per step and
 wall seconds per simulated second.
 
-    .venv/bin/python benchmarks/dynamics.py                   # both cases, all fidelities → benchmarks/results/dynamics.md
+    .venv/bin/python benchmarks/dynamics.py       # both cases, all fidelities → benchmarks/results/dynamics.md
     .venv/bin/python benchmarks/dynamics.py --quick           # fast only, shortened
     LCFILM_BENCH_RANKS=2 .venv/bin/python benchmarks/dynamics.py --cases triangle --fidelities fast
     ... --newton direct                                       # a new LU at every Newton iteration
@@ -70,8 +70,8 @@ def run_one(case: str, fidelity: str, end_time: str, newton: str) -> dict:
 
     import numpy as np
 
-    from lcfilm.run.solve import solve
     from lcfilm import configure_logging
+    from lcfilm.run.solve import solve
 
     configure_logging(verbose=False, quiet=True)
     scene = _scene(case, fidelity, float(end_time) if end_time != "-" else None, newton)

@@ -56,10 +56,10 @@ def run_one(case: str, fidelity: str) -> dict:
 
     import numpy as np
 
-    from lcfilm.run.solve import solve
     from lcfilm import configure_logging
     from lcfilm.post.metrics import MidSurface
     from lcfilm.post.shape_fit import fit_cone
+    from lcfilm.run.solve import solve
 
     configure_logging(verbose=False, quiet=True)
     scene = _scene(case, fidelity)

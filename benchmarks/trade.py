@@ -1,6 +1,6 @@
 """The speed/accuracy trade, published: model × fidelity for each scene family, one table each.
 
-    .venv/bin/python benchmarks/trade.py                 # writes benchmarks/results/trade.md and benchmarks/results/trade.png
+    .venv/bin/python benchmarks/trade.py                 # writes benchmarks/results/trade.md and trade.png
     .venv/bin/python benchmarks/trade.py --quick         # sections only (seconds)
     LCFILM_BENCH_RANKS=2 .venv/bin/python benchmarks/trade.py
 

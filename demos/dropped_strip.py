@@ -41,8 +41,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 from mpi4py import MPI  # noqa: E402
 
 import lcfilm  # noqa: E402
-from lcfilm.run.solve import energy_growth  # noqa: E402
 from lcfilm.post.plots import load_history  # noqa: E402
+from lcfilm.run.diagnostics import energy_growth  # noqa: E402
 
 FAST = os.environ.get("LCFILM_FAST", "") not in ("", "0")
 HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path("demos").resolve()

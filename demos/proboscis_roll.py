@@ -48,8 +48,8 @@ import numpy as np  # noqa: E402
 from mpi4py import MPI  # noqa: E402
 
 import lcfilm  # noqa: E402
-from lcfilm.validation.analytical import layered_strip_turns  # noqa: E402
 from lcfilm.post.metrics import windowed_curvature  # noqa: E402
+from lcfilm.validation.analytical import layered_strip_turns  # noqa: E402
 
 FAST = os.environ.get("LCFILM_FAST", "") not in ("", "0")
 HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path("demos").resolve()

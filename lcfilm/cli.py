@@ -16,7 +16,6 @@ from pathlib import Path
 
 from mpi4py import MPI
 
-from ._version import __version__
 from .log import configure_logging
 from .scene import FIDELITIES, PICTURE_FIELDS, Scene, SceneError, describe
 
@@ -49,8 +48,8 @@ RUN_FILE = "run.json"  # how a results directory was made: what --resume needs t
 
 
 def cmd_run(args) -> int:
-    from .run.solve import solve
     from .run.output import write_json_atomic
+    from .run.solve import solve
 
     resume = args.resume is not None
     if resume:
@@ -180,10 +179,10 @@ def _size(text: str) -> str:
 
 
 def cmd_check(args) -> int:
+    from .fem.terms import term_names
     from .plan import fidelity
     from .plan.checks import scene_warnings
     from .plan.models import choose
-    from .fem.terms import term_names
 
     scene = _load(args.scene, args.fidelity)
     disc = fidelity.resolve(scene)
@@ -238,7 +237,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("results", help="results directory")
     render.add_argument("--at", action="append", type=_picture_item, metavar="T|first|last|all",
                         help="temperature of a frame to draw (the nearest written one; repeatable; default last)")
-    render.add_argument("--field", choices=list(PICTURE_FIELDS), default="curvature", help="colour by (default curvature)")
+    render.add_argument("--field", choices=list(PICTURE_FIELDS), default="curvature",
+                        help="colour by (default curvature)")
     render.add_argument("--animate", action="store_true", help="also an MP4 (ffmpeg) or GIF of every frame")
     render.add_argument("--size", type=_size, default="1200x900", help="WIDTHxHEIGHT in pixels")
     render.set_defaults(func=cmd_render)

@@ -48,10 +48,9 @@ def test_layers_take_their_ply_tilt():
 
 def test_dg0_director_field_on_a_film():
     """n⊗n per cell equals the profile at the cell's midpoint thickness fraction."""
-    from lcfilm.run.solve import mesh_spec
-    from lcfilm.plan.fidelity import resolve
+    from lcfilm.fem.mesh import build_mesh, mesh_spec
     from lcfilm.fem.problem import FilmProblem
-    from lcfilm.fem.mesh import build_mesh
+    from lcfilm.plan.fidelity import resolve
     from lcfilm.scene import Geometry, Model, Scene, Thickness
 
     scene = Scene(geometry=Geometry(length=2.0, width=1.0, thickness=Thickness(kind="linear", start=0.04, end=0.02,

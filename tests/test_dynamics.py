@@ -15,9 +15,9 @@ import pytest
 import tomllib
 from conftest import lcfilm_command, mpirun, run_cli
 
-from lcfilm.run.solve import solve
-from lcfilm.run.checkpoint import CheckpointError
 from lcfilm.fem.terms.inertia import alpha_parameters
+from lcfilm.run.checkpoint import CheckpointError
+from lcfilm.run.solve import solve
 from lcfilm.scene import Scene, SceneError, Solver, Temperature, scene_from_dict
 from lcfilm.scene.loads import Contact, Dynamics
 
@@ -200,7 +200,7 @@ def test_error_controlled_steps_shrink_for_newton_only_beyond_a_multiple_of_its_
     error estimate shortens it by 0.9 (tolerance / e)^{1/3} whatever Newton did."""
     from types import SimpleNamespace
 
-    from lcfilm.solvers.continuation import GROWTH, SHRINK
+    from lcfilm.solvers.step_control import GROWTH, SHRINK
     from lcfilm.solvers.timestepper import NEWTON_TARGET_FACTOR, TimeStepper
 
     stepper = TimeStepper.__new__(TimeStepper)  # the controller alone, without a model

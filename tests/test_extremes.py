@@ -12,11 +12,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from lcfilm.validation.analytical import splay_curvature, tapered_spiral_rotation, timoshenko_curvature
-from lcfilm.run.solve import solve
 from lcfilm.plan.checks import SLENDERNESS_LIMIT, scene_warnings
+from lcfilm.run.solve import solve
 from lcfilm.scene import Director, Geometry, Material, Scene, SceneError, Solver, Temperature, Thickness
 from lcfilm.validation import bilayer_case, bilayer_finite_strain, compare
+from lcfilm.validation.analytical import splay_curvature, tapered_spiral_rotation, timoshenko_curvature
 
 
 def worst_error(case, result) -> float:

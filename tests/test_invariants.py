@@ -6,12 +6,12 @@ import pytest
 import ufl
 
 from lcfilm import _compat
-from lcfilm.run.solve import mesh_spec, solve
-from lcfilm.plan.fidelity import resolve
-from lcfilm.fem.problem import FilmProblem
 from lcfilm.fem.kinematics import rotation_matrix
+from lcfilm.fem.mesh import build_mesh, mesh_spec
+from lcfilm.fem.problem import FilmProblem
+from lcfilm.plan.fidelity import resolve
 from lcfilm.plan.material import material_coefficients
-from lcfilm.fem.mesh import build_mesh
+from lcfilm.run.solve import solve
 from lcfilm.scene import Director, Geometry, Material, Model, Scene, Supports, Temperature, Thickness
 
 MATERIAL = Material(E_parallel=2000.0, E_perpendicular=800.0, nu_parallel=0.35, nu_perpendicular=0.4,

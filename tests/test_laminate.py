@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from lcfilm.validation import analytical
 from lcfilm.plan.fidelity import resolve
 from lcfilm.plan.laminate import stack_response
 from lcfilm.plan.resolution import curvature_estimate
 from lcfilm.scene import Director, Geometry, InPlane, Material, Model, Ply, Scene, Supports, Temperature, Thickness
+from lcfilm.validation import analytical
 
 MATERIAL = Material(E_parallel=1000.0, E_perpendicular=1000.0, nu_parallel=0.3, nu_perpendicular=0.3)
 H = 0.02

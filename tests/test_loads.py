@@ -13,9 +13,9 @@ import tomllib
 from conftest import run_cli
 from mpi4py import MPI
 
-from lcfilm.run.solve import solve
 from lcfilm.plan.laminate import stack_response
 from lcfilm.post.metrics import point_angles
+from lcfilm.run.solve import solve
 from lcfilm.scene import Scene, SceneError, Supports, scene_from_dict
 from lcfilm.scene.loads import Contact, Gravity
 

@@ -5,8 +5,8 @@ from dataclasses import replace
 import pytest
 from conftest import run_cli, small_bilayer
 
-from lcfilm.run.solve import solve
 from lcfilm.plan.models import choose
+from lcfilm.run.solve import solve
 from lcfilm.scene import Geometry, InPlane, Scene, SceneError, Thickness
 from lcfilm.validation import bilayer_case
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from lcfilm.scene.errors import SceneError
 from lcfilm.post.motion import MotionCriteria, classify, turning_points
+from lcfilm.scene.errors import SceneError
 
 H = 0.02  # film thickness, mm
 CRITERIA = MotionCriteria(swing=0.5, flat=1.0, rest_speed=1.0, rest_window=0.1)

@@ -10,9 +10,8 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from lcfilm.validation.analytical import splay_curvature, tapered_spiral_rotation
-from lcfilm.run.solve import solve
 from lcfilm.post.metrics import windowed_curvature
+from lcfilm.run.solve import solve
 from lcfilm.scene import Model, Solver, Temperature, Thickness
 from lcfilm.validation import (
     STATIONS,
@@ -21,6 +20,7 @@ from lcfilm.validation import (
     splay_curvature_of_cells,
     splay_scene,
 )
+from lcfilm.validation.analytical import splay_curvature, tapered_spiral_rotation
 
 
 def radius_errors(scene, result, stations=STATIONS):
@@ -107,10 +107,9 @@ def test_tapered_thickness_curvature_follows_local_thickness():
 def test_mixed_newton_converges_to_the_equilibrium_of_plain_newton():
     """The mixed-integration-point Jacobian changes Newton's path, not its residual: from the mixed solution,
     plain Newton (consistent Jacobian) is already converged and stays put."""
-    from lcfilm.run.solve import mesh_spec
-    from lcfilm.plan.fidelity import resolve
+    from lcfilm.fem.mesh import build_mesh, mesh_spec
     from lcfilm.fem.problem import FilmProblem
-    from lcfilm.fem.mesh import build_mesh
+    from lcfilm.plan.fidelity import resolve
     from lcfilm.solvers.newton import NewtonSolver
 
     scene = replace(bilayer_scene("newton", 1.0, delta_T=20.0),
@@ -195,7 +194,8 @@ def test_large_rotation_matches_the_finite_strain_laminate():
     s_in = shape.s[inside]
     rotation = windowed_curvature(shape, np.array([7.0]), 0.5 * (s_in[-1] - s_in[0]))[0] * (s_in[-1] - s_in[0])
     assert radius_field == pytest.approx(deformed_length / rotation, rel=5e-3)
-    gauss = problem.quantities.curvature_fields()["gaussian_curvature"].x.array[problem.material.cell_dofs][:owned][window]
+    curvatures = problem.quantities.curvature_fields()
+    gauss = curvatures["gaussian_curvature"].x.array[problem.material.cell_dofs][:owned][window]
     assert np.max(np.abs(gauss)) < 0.05 * np.min(kappa[:owned][window]) ** 2  # a cylinder
 
 

@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 from conftest import run_cli
 
-from lcfilm.run.solve import solve
 from lcfilm.post.metrics import MidSurface
-from lcfilm.scene import Director, Geometry, InPlane, Material, Model, Scene, Supports, Temperature, Thickness
 from lcfilm.post.shape_fit import fit_cone
+from lcfilm.run.solve import solve
+from lcfilm.scene import Director, Geometry, InPlane, Material, Model, Scene, Supports, Temperature, Thickness
 
 MATERIAL = Material(E_parallel=1000.0, E_perpendicular=1000.0, nu_parallel=0.3, nu_perpendicular=0.3)
 H = 0.02

@@ -13,10 +13,10 @@ import tomllib
 from conftest import lcfilm_command, run_cli
 from test_dynamics import _wait_and_kill
 
-from lcfilm.run.solve import solve
 from lcfilm.plan.checks import scene_warnings
 from lcfilm.plan.heat_exchange import time_constants
 from lcfilm.plan.models import choose
+from lcfilm.run.solve import solve
 from lcfilm.scene import Director, Geometry, Ply, Scene, SceneError, Temperature, Thickness, scene_from_dict
 from lcfilm.scene.loads import Dynamics
 

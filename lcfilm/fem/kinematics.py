@@ -17,7 +17,6 @@ from dataclasses import dataclass
 import numpy as np
 import ufl
 
-
 # Point constraints: (where, displacement components held there) — see ``rigid_constraints``.
 Constraints = list[tuple[np.ndarray, tuple[int, ...]]]
 

@@ -310,3 +310,12 @@ def ply_index_per_cell(film: FilmMesh) -> np.ndarray:
     if np.any(plies[: imap.size_local] < 0):
         raise RuntimeError("mesh: some cells carry no ply tag")
     return plies
+
+
+def mesh_spec(scene, disc) -> MeshSpec:
+    """The mesh a scene's discretisation (``plan.fidelity.Discretisation``) asks for."""
+    nominal = tuple(float(f) for f in scene.ply_fractions_at(scene.geometry.thickness.minimum()))
+    return MeshSpec(geometry=scene.geometry, ply_fractions=nominal, size=disc.size,
+                    cells_per_ply=disc.cells_per_ply, cell=disc.cell, size_across=disc.size_across,
+                    local_fractions=scene.ply_fractions_at if scene.varying_ply_fractions else None,
+                    model=disc.model)

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .heat_exchange import time_constants
 from ..scene import Scene, SceneError
+from .heat_exchange import time_constants
 
 SMALL_STRAIN_LIMIT = 0.10
 # A solid model of a slender film has a tangent whose condition number grows as (L/h)⁴ (through-thickness

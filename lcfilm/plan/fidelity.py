@@ -26,11 +26,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from ..scene import Scene
 from .checks import check_model_limits
 from .laminate import uniform_through_thickness
 from .models import choose
 from .resolution import curvature_estimate, outline_span
-from ..scene import Scene
 
 
 @dataclass(frozen=True)
@@ -102,7 +102,8 @@ def resolve(scene: Scene) -> Discretisation:
     else:
         rate = max(estimate.along_x, estimate.along_y) + estimate.metric
         # Metric-driven shapes (cones, saddles) bend sharply near the pattern's singular point and in a rim
-        # layer ~√(h R) wide: twice the outline's cells (measured on the Modes–Warner disk: benchmarks/results/shapes.md).
+        # layer ~√(h R) wide: twice the outline's cells (measured on the Modes–Warner disk:
+        # benchmarks/results/shapes.md).
         cells = level.cells_outline * (2 if "metric" in estimate.case else 1)
         size = model.size or limited(outline_span(geometry) / cells, rate)
     if scene.layers:

@@ -22,9 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..scene import Scene
 from .director import director_vectors, in_plane_angle, tilt_and_twist
 from .material import StiffnessCoefficients, material_coefficients
-from ..scene import Scene
 
 VOIGT = ((0, 0), (1, 1), (2, 2), (1, 2), (0, 2), (0, 1))  # engineering shears in the last three
 IN_PLANE = [0, 1, 5]  # xx, yy, xy

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .director import director_vectors, in_plane_angle, tilt_and_twist
 from ..scene import Scene, SceneError
+from .director import director_vectors, in_plane_angle, tilt_and_twist
 
 ORDER = ("section", "half", "3d")  # cheapest first
 MIRROR = np.diag([1.0, -1.0, 1.0])

@@ -26,9 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..scene import Geometry, Scene
 from .director import in_plane_angle
 from .laminate import principal, stack_response, uniform_through_thickness
-from ..scene import Geometry, Scene
 
 ONE_AXIS = 1e-6  # relative size below which a curvature component counts as absent
 # Bending counts as about y alone when κ_xy and κ_yy stay below this share of the largest curvature (the

@@ -22,8 +22,8 @@ import numpy as np
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from .._version import __version__
 from .. import _compat
+from .._version import __version__
 
 logger = logging.getLogger(__name__)
 

@@ -323,3 +323,13 @@ class StabilityMonitor:
         for key in self._options:
             options.delValue(self._prefix + key)
 
+
+def stability_checked(scene, disc) -> bool:
+    """``solver.stability``; under auto, wherever the film can buckle: not on the section, nor on a strip
+    that bends about y alone (it rolls from the first kelvin) or a film with nothing to bend it."""
+    setting = scene.solver.stability
+    if scene.dynamics is not None:
+        return False  # inertia carries a film over a loss of stability by itself
+    if setting != "auto":
+        return setting == "on"
+    return disc.model != "section" and disc.resolution.get("case") not in ("cylindrical", "flat")

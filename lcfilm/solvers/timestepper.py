@@ -42,9 +42,9 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from .. import _compat
-from .continuation import CUT_BACK, GROWTH, ContinuationResult, StepOutcome, _finite, adapt
 from ..fem.problem import FilmProblem
 from .newton import NewtonSolver, direct_solver_package
+from .step_control import GROWTH, ContinuationResult, StepOutcome, StepSize, finite
 
 logger = logging.getLogger(__name__)
 
@@ -54,13 +54,15 @@ class CheckpointError(RuntimeError):
 
 # Error-controlled steps: Newton stops once an iteration moves u_{n+1} by less than this fraction of the step's
 # error tolerance (NewtonSolver.hold_updates_to), instead of going on to a residual 1e-8 of its first. Measured
-# on the triangle on the plate, first 40 ms, 1 rank, against a run at steps of 0.25 ms: see benchmarks/results/dynamics.md.
+# on the triangle on the plate, first 40 ms, 1 rank, against a run at steps of 0.25 ms:
+# see benchmarks/results/dynamics.md.
 NEWTON_UPDATE = 1e-3
 # Error-controlled steps: the Newton-count controller shrinks a step only beyond this multiple of
 # solver.target_iterations. The error estimate sets the step; a step's Newton count hardly falls with its size
 # on a plate (the contact's stall), so shrinking for it bought only more steps. Measured on the triangle on the
 # plate, first 40 ms, 1 rank: 81 steps, 620 Newton and 10407 GMRES iterations at 1×; 66, 538 and 9095 at 2×
-# (and the same at 3×); the tips 0.24 mm from a run at 0.25 ms steps at 40 ms, against 0.33 (benchmarks/results/dynamics.md).
+# (and the same at 3×); the tips 0.24 mm from a run at 0.25 ms steps at 40 ms, against 0.33
+# (benchmarks/results/dynamics.md).
 NEWTON_TARGET_FACTOR = 2
 
 
@@ -74,7 +76,8 @@ class TimeStepper:
         self.inertia = problem.inertia
         self.settings = problem.scene.dynamics
         self.time = 0.0
-        self.step = self.settings.time_step
+        self.step_size = StepSize(self.settings.time_step, self.settings.smallest_step, self.settings.largest_step,
+                                  problem.scene.solver.target_iterations, name="time step", unit=" s")
         # The local error a step may leave (mm), and the largest estimate so far; the estimate counts where the
         # unresolved modes are damped (ρ∞ < 1).
         self.error_tolerance = self.settings.step_error * problem.scene.geometry.area() ** 0.5
@@ -84,6 +87,15 @@ class TimeStepper:
         self.error_controlled = self.adaptive and self.error_counts
         if self.error_controlled:  # Newton solves for the mid-point w, whose update is (1 − αf) that of u_{n+1}
             solver.hold_updates_to(NEWTON_UPDATE * self.error_tolerance * (1.0 - self.inertia.parameters["alpha_f"]))
+
+    @property
+    def step(self) -> float:
+        """The next time step (s)."""
+        return self.step_size.size
+
+    @step.setter
+    def step(self, size: float) -> None:
+        self.step_size.size = size
 
     # ------------------------------------------------------------------ state
     def initial_acceleration(self) -> None:
@@ -159,14 +171,13 @@ class TimeStepper:
         """The Newton-count controller's step, shortened where the last step's error estimate asks for it
         (adaptive steps, ρ∞ < 1): Δt (tolerance / e)^{1/3} × 0.9, by a factor of at most 4 a step. There the
         Newton count shrinks a step only beyond ``NEWTON_TARGET_FACTOR`` × ``target``."""
-        settings = self.settings
         planned = dt if dt == self.step else self.step  # a step cut short to land on end_time does not count
         if self.error_controlled:
             target *= NEWTON_TARGET_FACTOR
-        step = adapt(planned, iterations, target, settings.smallest_step, settings.largest_step)
+        step = self.step_size.next_size(iterations, size=planned, target=target)
         if self.error_controlled and error > 0.0:
             factor = min(GROWTH, max(0.25, 0.9 * (self.error_tolerance / error) ** (1.0 / 3.0)))
-            step = min(step, max(settings.smallest_step, dt * factor))
+            step = min(step, max(self.step_size.smallest, dt * factor))
         return step
 
     def error_record(self) -> dict:
@@ -203,7 +214,7 @@ class TimeStepper:
                 problem.set_temperature(T_start)
                 raise
             elapsed = time.perf_counter() - tick
-            if report.converged and _finite(problem):
+            if report.converged and finite(problem.u, problem.comm):
                 w = u.x.array
                 u_new = (w - af * u_n.x.array) / (1.0 - af)
                 a_new = ((u_new - u_n.x.array - dt * v_n.x.array) / (beta * dt**2)
@@ -230,13 +241,13 @@ class TimeStepper:
             u.x.array[:] = u_n.x.array
             u.x.scatter_forward()
             problem.set_temperature(T_start)
-            self.step = dt * CUT_BACK
+            self.step_size.cut_back(dt)
             logger.warning("time step to t = %.6g s failed (SNES reason %d after %d iterations); cutting back to "
                            "%.3g s", self.time + dt, report.reason, report.iterations, self.step)
-            if self.step < settings.smallest_step:
+            if self.step_size.exhausted:
                 result.completed = False
-                result.message = (f"Newton did not converge beyond t = {self.time:.6g} s: the time step fell below "
-                                  f"{settings.smallest_step:g} s (SNES reason {report.reason})")
+                result.message = self.step_size.message(f"Newton did not converge beyond t = {self.time:.6g} s",
+                                                        f" (SNES reason {report.reason})")
                 return result
         result.message = f"reached t = {self.time:.6g} s in {len(result.steps)} time steps"
         return result

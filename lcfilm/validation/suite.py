@@ -21,9 +21,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .analytical import finite_strain_laminate_curvature, splay_curvature, timoshenko_curvature
 from ..post.metrics import CenterlineShape, windowed_curvature
 from ..scene import Director, Geometry, Material, Model, Ply, Scene, Solver, Temperature, Thickness
+from .analytical import finite_strain_laminate_curvature, splay_curvature, timoshenko_curvature
 
 STATIONS = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8)  # fractions of the length: past the clamp's boundary layer
 # (about one width: 5 mm on the seed's strips) and short of the free end

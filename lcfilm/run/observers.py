@@ -1,0 +1,240 @@
+"""What a run does with each converged step, as a list of observers (FESTIM's exports are the model): each
+has ``on_step(run)``, called after every converged step (and once for the flat reference state, step 0,
+with ``run.outcome`` None), and ``close(run)``, called once when the run ends, however it ends.
+
+A user's script may pass observers of its own to ``lcfilm.solve(scene, observers=[...])``: they are
+called after the built-in ones, so ``run.record`` (the step's record, as ``summary.json`` holds it) is
+complete.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+from mpi4py import MPI
+
+from ..post.metrics import Centerline, CenterlineShape, Markers, centerline_self_contact
+from ..solvers.step_control import StepOutcome
+from . import checkpoint
+from .output import ResultsWriter
+from .result import Result
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass
+class RunState:
+    """What observers see: the problem and its solver, the result so far, and the step just taken."""
+
+    problem: Any  # fem.problem.FilmProblem
+    solver: Any  # solvers.newton.NewtonSolver
+    stepper: Any
+    result: Result
+    tick: float  # perf_counter() at the run's start
+    earlier: float = 0.0  # s a resumed run had cost at its checkpoint
+    outcome: StepOutcome | None = None
+    observers: list = field(default_factory=list)
+    centerline: Centerline | None = None  # the film's centerline probe (post.metrics)
+    surface: Any = None  # its mid-surface probe, for the final shape fit (None on the section)
+
+    @property
+    def index(self) -> int:
+        """The step just recorded (0: the flat reference state)."""
+        return len(self.result.steps) - 1
+
+    @property
+    def record(self) -> dict:
+        return self.result.steps[-1]
+
+    def elapsed(self) -> float:
+        return self.earlier + time.perf_counter() - self.tick
+
+    def step(self, outcome: StepOutcome | None) -> None:
+        """The steppers' callback: every observer, in order."""
+        self.outcome = outcome
+        for observer in self.observers:
+            observer.on_step(self)
+
+    def close(self) -> None:
+        for observer in self.observers:
+            observer.close(self)
+
+
+class Observer(Protocol):
+    def on_step(self, run: RunState) -> None: ...
+
+    def close(self, run: RunState) -> None: ...
+
+
+class History:
+    """Appends each step's record to ``result.steps``: temperature, time, Newton iterations, the centerline's
+    turns, curvature and tip, the energies and the terms' integrals, the markers; and warns once when the
+    centerline passes through itself (the model has no self-contact)."""
+
+    def __init__(self, problem, centerline: Centerline, markers: Markers | None, keep_shapes: bool = False):
+        self.problem, self.centerline, self.markers, self.keep_shapes = problem, centerline, markers, keep_shapes
+
+    def on_step(self, run: RunState) -> None:
+        result, problem = run.result, self.problem
+        shape = self.centerline.shape(problem.u)
+        result.shape = shape
+        if self.keep_shapes:
+            result.shapes.append(shape)
+        result.steps.append(step_record(len(result.steps), run.outcome, problem, shape, self.markers))
+        result.wall_time_s = run.elapsed()
+
+    def close(self, run: RunState) -> None:
+        run.result.wall_time_s = run.elapsed()
+
+
+class SelfContact:
+    """The first temperature at which the film's centerline passes through itself."""
+
+    def __init__(self, centerline: Centerline):
+        self.centerline = centerline
+
+    def on_step(self, run: RunState) -> None:
+        result = run.result
+        if result.self_intersection is None and centerline_self_contact(result.shape, self.centerline.thickness):
+            result.self_intersection = run.problem.temperature
+            logger.warning("the film passes through itself at T = %.4g °C: the model has no self-contact, so "
+                           "the shape beyond this point is not physical", run.problem.temperature)
+
+    def close(self, run: RunState) -> None:
+        pass
+
+
+class StabilityRecorder:
+    """The tangent's negative eigenvalues at each step, and the monitor's account of the run."""
+
+    def __init__(self, monitor):
+        self.monitor = monitor
+
+    def on_step(self, run: RunState) -> None:
+        if run.outcome is not None:
+            run.record["negative_eigenvalues"] = self.monitor.negative
+            run.result.stability = self.monitor.describe()
+
+    def close(self, run: RunState) -> None:
+        run.result.stability = self.monitor.describe()
+        run.result.time_split["stability_s"] = run.problem.comm.allreduce(self.monitor.seconds, op=MPI.MAX)
+
+
+class ResultsWriterObserver:
+    """The results directory as the run goes: history.csv every step, the centerline and the deformed film
+    every ``output.every`` steps and at the last, ``summary.json``."""
+
+    def __init__(self, writer: ResultsWriter, centerline: Centerline, every: int):
+        self.writer, self.centerline, self.every = writer, centerline, every
+
+    def _frame(self, run: RunState, index: int, shape: CenterlineShape) -> None:
+        problem = run.problem
+        self.writer.write_centerline(index, problem.temperature, self.centerline.s, shape.position)
+        self.writer.write_fields(problem.temperature, frame_label(problem))
+
+    def on_step(self, run: RunState) -> None:
+        self.writer.write_history(run.record)
+        if run.index % self.every == 0 or run.outcome is None:
+            self._frame(run, run.index, run.result.shape)
+        run.result.message = f"running: reached {where(run.problem)}"
+        self.writer.write_summary(run.result.summary())
+
+    def close(self, run: RunState) -> None:
+        result = run.result
+        last = result.steps[-1]["step"] if result.steps else -1
+        if last % self.every != 0 and result.shape is not None:
+            self._frame(run, last, result.shape)
+        self.writer.write_summary(result.summary())
+        self.writer.close()
+
+
+class CheckpointObserver:
+    """A dynamic run's restart checkpoint every ``output.checkpoint_every`` steps (and at the start), when it
+    has a results directory. A run resumed from a checkpoint starts on a new preconditioner: so does this one
+    at every checkpoint step, with or without a directory, and the two take the same Newton path."""
+
+    def __init__(self, out: Path | None, every: int):
+        self.out, self.every = out, every
+
+    def on_step(self, run: RunState) -> None:
+        due = run.outcome is not None and run.index % self.every == 0
+        if self.out is not None and (due or run.outcome is None):
+            checkpoint.write(self.out, run.problem.comm, run.stepper.state(), run.result.steps, run.index,
+                             run.problem.scene, run.result.wall_time_s)
+        if due:
+            run.solver.refresh_preconditioner()
+
+    def close(self, run: RunState) -> None:
+        pass
+
+
+class Progress:
+    """One line per converged step: step, temperature (or time), Newton iterations, arc length, elapsed and
+    an estimate of the time left (from the share of the temperature range, or of the time, covered so far)."""
+
+    def __init__(self, start: float, end: float, tick: float, clock: bool = False):
+        self.start, self.end, self.tick, self.clock = start, end, tick, clock
+        self.covered = 0.0
+
+    def on_step(self, run: RunState) -> None:
+        if run.outcome is not None:
+            self.report(run.index, run.outcome)
+
+    def close(self, run: RunState) -> None:
+        pass
+
+    def report(self, index: int, outcome: StepOutcome) -> None:
+        elapsed = time.perf_counter() - self.tick
+        span = self.end - self.start
+        where = outcome.time if self.clock else outcome.temperature
+        share = (where - self.start) / span if span else 1.0
+        self.covered = min(1.0, max(self.covered, share))  # paths that turn back cover nothing new
+        left = elapsed * (1.0 - self.covered) / self.covered if self.covered > 0 else float("nan")
+        arc = f"  arc {outcome.arc_length:8.4g}" if outcome.arc_length else ""
+        at = f"t = {outcome.time:.6g} s  T = {outcome.temperature:.4f} °C" if self.clock else \
+            f"T = {outcome.temperature:8.4f} °C"
+        logger.info("step %3d  %s  Newton %2d%s  elapsed %s  left ~%s", index, at, outcome.newton_iterations, arc,
+                    _clock(elapsed), _clock(left))
+
+
+def _clock(seconds: float) -> str:
+    if not seconds == seconds:  # NaN
+        return "?"
+    seconds = int(round(seconds))
+    return f"{seconds // 3600:d}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
+
+
+def step_record(step: int, outcome: StepOutcome | None, problem, shape: CenterlineShape,
+                markers: Markers | None) -> dict:
+    """One step's record (``summary.json`` ``steps``, ``history.csv``)."""
+    low, high = problem.thermal.range()
+    record = {"step": step, "time": problem.time, "temperature": problem.temperature, "temperature_min": low,
+              "temperature_max": high,
+              "newton_iterations": outcome.newton_iterations if outcome else 0,
+              "turns": shape.turns, "mean_curvature": shape.mean_curvature, "tip": shape.tip.tolist(),
+              "energy": problem.quantities.energy(), "step_wall_time_s": outcome.wall_time_s if outcome else 0.0,
+              "arc_length": outcome.arc_length if outcome else 0.0}
+    if markers is not None:
+        record["markers"] = markers.positions(problem.u).tolist()
+    if problem.terms:
+        record["load_factor"] = float(problem.load_factor.value)
+        record.update(problem.quantities.term_values())
+    if problem.inertia is not None:
+        record["total_energy"] = record["energy"] + sum(record.get(k, 0.0) for k in (
+            "kinetic_energy", "gravity_energy", "contact_energy"))
+    return record
+
+
+def frame_label(problem) -> float:
+    """Frames of a dynamic run go by time (s), of a quasi-static one by temperature (°C)."""
+    return problem.time if problem.inertia is not None else problem.temperature
+
+
+def where(problem) -> str:
+    if problem.inertia is not None:
+        return f"t = {problem.time:.6g} s"
+    return f"T = {problem.temperature:.6g} °C"
