@@ -256,6 +256,16 @@ class Scene:
             require(self.contact.plane == 0.0, "contact.plane", "a static free film rests on the plate: expected 0 "
                     f"(the film's bottom face), got {self.contact.plane!r} (with [dynamics] it may start above)")
         if self.layers:
+            # A scene numbers its own plies (their index names them in messages), and a stack of plies is the
+            # director's profile: the plies carry the tilt and angle, [director] only the in-plane pattern.
+            require(all(isinstance(p, Ply) for p in self.layers), "layers", "expected a tuple of Ply")
+            if any(p.index != i for i, p in enumerate(self.layers)):
+                object.__setattr__(self, "layers", tuple(replace(p, index=i) for i, p in enumerate(self.layers)))
+            require(self.director.profile in ("uniform", "layers"), "director.profile",
+                    f"with layers, the plies hold the profile: expected no profile (or 'layers'), got "
+                    f"{self.director.profile!r}")
+            if self.director.profile != "layers":
+                object.__setattr__(self, "director", replace(self.director, profile="layers"))
             # Piecewise-linear fractions: their sum is linear between the union of breakpoints.
             breakpoints = sorted({h for p in self.layers for h in p.thickness_breakpoints}) or [1.0]
             for h in breakpoints:
