@@ -18,6 +18,11 @@ DOLFINX_VERSION = tuple(int(p) for p in dolfinx.__version__.split(".")[:2])
 NEW_API = DOLFINX_VERSION >= (0, 8)
 
 
+def library_versions() -> dict[str, str]:
+    """dolfinx's and PETSc's versions, as the results record them."""
+    return {"dolfinx": dolfinx.__version__, "petsc": ".".join(str(v) for v in PETSc.Sys.getVersion())}
+
+
 def vector_space(mesh, family: str, degree: int):
     """Vector-valued (3 components) Lagrange/DG space."""
     if NEW_API:

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from mpi4py import MPI
 
+from ._version import __version__
 from .log import configure_logging
 from .scene import FIDELITIES, PICTURE_FIELDS, Scene, SceneError, describe
 
@@ -213,15 +214,27 @@ def cmd_validate(args) -> int:
     return 0 if ok else 1
 
 
+def _global_flags(parser: argparse.ArgumentParser, default) -> None:
+    parser.add_argument("--debug", action="store_true", default=default, help="show tracebacks")
+    parser.add_argument("--quiet", action="store_true", default=default, help="only warnings and the final lines")
+    parser.add_argument("--verbose", action="store_true", default=default, help="debug logging")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="lcfilm", description="Shape changes of heated liquid-crystal polymer "
                                      "films (FEniCSx).")
-    parser.add_argument("--debug", action="store_true", help="show tracebacks")
-    parser.add_argument("--quiet", action="store_true", help="only warnings and the final lines")
-    parser.add_argument("--verbose", action="store_true", help="debug logging")
+    parser.add_argument("--version", action="version", version=f"lcfilm {__version__}")
+    _global_flags(parser, False)
+    # The same flags after the subcommand: a subparser's defaults would overwrite what was given before it,
+    # so there they default to "not given" (SUPPRESS) and leave the main parser's value alone.
+    flags = argparse.ArgumentParser(add_help=False)
+    _global_flags(flags, argparse.SUPPRESS)
     sub = parser.add_subparsers(dest="command", required=True)
 
-    run = sub.add_parser("run", help="solve a scene and write its results directory")
+    def command(name: str, help: str) -> argparse.ArgumentParser:
+        return sub.add_parser(name, parents=[flags], help=help)
+
+    run = command("run", "solve a scene and write its results directory")
     run.add_argument("scene", nargs="?", help="scene file (TOML)")
     run.add_argument("--out", help="results directory (default: results/NAME)")
     run.add_argument("--fidelity", choices=FIDELITIES, help="override [model] fidelity")
@@ -233,7 +246,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="continue the dynamic run in DIR from its last checkpoint (same ranks, same scene)")
     run.set_defaults(func=cmd_run)
 
-    render = sub.add_parser("render", help="pictures of a finished run's deformed film (pyvista, off-screen)")
+    render = command("render", "pictures of a finished run's deformed film (pyvista, off-screen)")
     render.add_argument("results", help="results directory")
     render.add_argument("--at", action="append", type=_picture_item, metavar="T|first|last|all",
                         help="temperature of a frame to draw (the nearest written one; repeatable; default last)")
@@ -243,23 +256,23 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--size", type=_size, default="1200x900", help="WIDTHxHEIGHT in pixels")
     render.set_defaults(func=cmd_render)
 
-    plot = sub.add_parser("plot", help="plots of turns, mean curvature and tip position from summary.json; of "
+    plot = command("plot", "plots of turns, mean curvature and tip position from summary.json; of "
                           "the tip, markers, energies and contact force against time from history.csv")
     plot.add_argument("results", help="results directory")
     plot.set_defaults(func=cmd_plot)
 
-    classify = sub.add_parser("classify", help="the motion of a dynamic run on a plate (rocking, toppled, ...) from "
+    classify = command("classify", "the motion of a dynamic run on a plate (rocking, toppled, ...) from "
                               "its recorded steps: finished, still running, or stopped")
     classify.add_argument("results", help="results directory")
     classify.add_argument("--json", action="store_true", help="the whole classification as JSON")
     classify.set_defaults(func=cmd_classify)
 
-    check = sub.add_parser("check", help="validate a scene; print it resolved and the model size")
+    check = command("check", "validate a scene; print it resolved and the model size")
     check.add_argument("scene")
     check.add_argument("--fidelity", choices=FIDELITIES)
     check.set_defaults(func=cmd_check)
 
-    validate = sub.add_parser("validate", help="run the analytical validation cases")
+    validate = command("validate", "run the analytical validation cases")
     validate.add_argument("--fidelity", choices=FIDELITIES, default="balanced")
     validate.add_argument("--case", action="append", help="run only this case (repeatable)")
     validate.set_defaults(func=cmd_validate)

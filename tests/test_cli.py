@@ -151,3 +151,25 @@ def test_proboscis_scene_under_mpirun_gives_the_serial_answer(tmp_path):
     curvature = [np.sort(meshio.read(sorted((d / "frames").glob("*.vtu"))[-1]).cell_data["curvature"][0])
                  for d in (serial, parallel)]
     assert curvature[1] == pytest.approx(curvature[0], rel=1e-6, abs=1e-9)
+
+
+def test_global_flags_go_before_or_after_the_subcommand():
+    scene = str(ROOT / "demos" / "bilayer_m1.toml")
+    for args in (("--quiet", "check", scene), ("check", scene, "--quiet"), ("check", "--debug", scene)):
+        result = run_cli(*args)
+        assert result.returncode == 0, (args, result.stderr)
+        assert "resolved model:" in result.stdout
+    from lcfilm.cli import build_parser
+
+    # Given after the subcommand, a flag is not reset by the subcommand's own default; given before, it holds.
+    assert build_parser().parse_args(["--verbose", "check", scene, "--quiet"]).verbose is True
+    assert build_parser().parse_args(["check", scene, "--quiet"]).quiet is True
+    assert build_parser().parse_args(["check", scene]).quiet is False
+
+
+def test_version():
+    import lcfilm
+
+    result = run_cli("--version")
+    assert result.returncode == 0
+    assert result.stdout.strip() == f"lcfilm {lcfilm.__version__}"

@@ -20,7 +20,6 @@ import dolfinx.fem
 import dolfinx.io
 import numpy as np
 from mpi4py import MPI
-from petsc4py import PETSc
 
 from .. import _compat
 from .._version import __version__
@@ -29,8 +28,7 @@ logger = logging.getLogger(__name__)
 
 
 def versions() -> dict:
-    return {"lcfilm": __version__, "dolfinx": dolfinx.__version__,
-            "petsc": ".".join(str(v) for v in PETSc.Sys.getVersion())}
+    return {"lcfilm": __version__, **_compat.library_versions()}
 
 
 def write_json_atomic(path: Path, data: dict) -> None:
@@ -115,12 +113,12 @@ class ResultsWriter:
         tilt.x.array[cells] = np.degrees(np.arcsin(np.clip(np.abs(problem.cells.directors[:, 2]), 0.0, 1.0)))
         self.temperature_field = dolfinx.fem.Function(Q, name="temperature")
         self.cell_fields += [tilt, self.temperature_field, problem.material.ply_id]
-        model = problem.disc.model
-        if model == "section":
+        kin = problem.kin
+        if kin.gdim == 2:  # a section's mesh: swept across the width for the picture
             self._frames = SectionFrames(problem, self.directory, self._resume_label)
             return
-        self._frames = VertexFrames(problem, self.directory, mirror=model == "half", resume_after=self._resume_label)
-        if model != "3d":
+        self._frames = VertexFrames(problem, self.directory, mirror=kin.mirror, resume_after=self._resume_label)
+        if kin.mirror:
             return  # the curved cells would show only the modelled part of the film
         # Degree-2 fields (curved cells) for ParaView; dolfinx writes VTU 2.2, which meshio cannot read,
         # so vertex values are also written as plain VTU frames (meshio) indexed by frames.pvd.
