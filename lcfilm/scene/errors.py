@@ -58,7 +58,3 @@ def typed(data: dict, key: str, kind, path: str, default=None):
     ok = isinstance(value, _TYPES[kind]) and not (kind is not bool and isinstance(value, bool))
     require(ok, where, f"expected {kind.__name__ if kind is not float else 'a number'}, got {value!r}")
     return float(value) if kind is float else value
-
-
-def scalars(data: dict, spec: dict, path: str) -> dict:
-    return {name: typed(data, name, kind, path) for name, kind in spec.items() if name in data}

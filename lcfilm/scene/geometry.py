@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import check_keys, point, positive, require, scalars, typed
+from .errors import check_keys, point, positive, require
 
 
 @dataclass(frozen=True)
@@ -172,19 +172,18 @@ def _polygon_area(vertices) -> float:
 
 
 def thickness_from_value(value, path: str) -> Thickness:
+    from .schema import allowed, field_name, read_scalars  # it imports this module's dataclasses
+
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         positive(value, path)
         return Thickness(kind="uniform", value=float(value))
-    check_keys(value, {"kind", "value", "start", "end", "from", "to", "center", "inner", "outer", "radius"}, path)
-    kind = typed(value, "kind", str, path, "uniform")
-    kwargs = scalars(value, {"value": float, "start": float, "end": float, "inner": float, "outer": float,
-                              "radius": float}, path)
-    if "from" in value:
-        kwargs["start_point"] = point(value["from"], f"{path}.from")
-    if "to" in value:
-        kwargs["end_point"] = point(value["to"], f"{path}.to")
-    if "center" in value:
-        kwargs["center"] = point(value["center"], f"{path}.center")
+    section = "geometry.thickness"
+    check_keys(value, allowed(section), path)
+    kwargs = read_scalars(value, section, path)
+    kind = kwargs.pop("kind", "uniform")
+    for key in ("from", "to", "center"):
+        if key in value:
+            kwargs[field_name(section, key)] = point(value[key], f"{path}.{key}")
     required = {"uniform": ("value",), "linear": ("start", "end", "from", "to"),
                 "radial": ("inner", "outer", "radius")}.get(kind, ())
     for key in required:
@@ -193,9 +192,11 @@ def thickness_from_value(value, path: str) -> Thickness:
 
 
 def geometry_from_dict(data: dict) -> Geometry:
+    from .schema import allowed, read_scalars
+
     p = "geometry"
-    check_keys(data, {"shape", "length", "width", "vertices", "radius", "angle", "thickness"}, p)
-    kwargs = scalars(data, {"shape": str, "length": float, "width": float, "radius": float, "angle": float}, p)
+    check_keys(data, allowed(p), p)
+    kwargs = read_scalars(data, p)
     if "vertices" in data:
         require(isinstance(data["vertices"], list), f"{p}.vertices", "expected a list of [x, y]")
         kwargs["vertices"] = tuple(point(v, f"{p}.vertices[{i}]") for i, v in enumerate(data["vertices"]))

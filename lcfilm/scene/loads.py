@@ -112,21 +112,22 @@ class Dynamics:
 
 
 def dynamics_from_dict(data: dict) -> Dynamics:
+    from .schema import allowed, read_scalars  # it imports this module's dataclasses
+
     p = "dynamics"
-    check_keys(data, {"end_time", "time_step", "max_step", "min_step", "rho_infinity", "damping", "step_error"}, p)
-    kwargs = {name: typed(data, name, float, p) for name in ("end_time", "time_step", "max_step", "min_step",
-                                                           "rho_infinity", "step_error") if name in data}
+    check_keys(data, allowed(p), p)
+    kwargs = read_scalars(data, p)
     if "damping" in data:
         damping = data["damping"]
-        check_keys(damping, {"mass", "stiffness"}, f"{p}.damping")
-        for key in ("mass", "stiffness"):
-            if key in damping:
-                kwargs[f"damping_{key}"] = typed(damping, key, float, f"{p}.damping")
+        check_keys(damping, allowed(f"{p}.damping"), f"{p}.damping")
+        kwargs.update(read_scalars(damping, f"{p}.damping"))
     return Dynamics(**kwargs)
 
 
 def gravity_from_dict(data: dict) -> Gravity:
-    check_keys(data, {"g"}, "gravity")
+    from .schema import allowed
+
+    check_keys(data, allowed("gravity"), "gravity")
     if "g" not in data:
         return Gravity()
     g = data["g"]
@@ -135,11 +136,11 @@ def gravity_from_dict(data: dict) -> Gravity:
 
 
 def contact_from_dict(data: dict) -> Contact:
+    from .schema import allowed, read_scalars
+
     p = "contact"
-    check_keys(data, {"plane", "friction", "penalty", "slip_speed", "points"}, p)
-    kwargs = {name: typed(data, name, float, p) for name in ("plane", "friction", "slip_speed") if name in data}
-    if "points" in data:
-        kwargs["points"] = typed(data, "points", str, p)
+    check_keys(data, allowed(p), p)
+    kwargs = read_scalars(data, p)
     if "penalty" in data:
         value = data["penalty"]
         kwargs["penalty"] = value if isinstance(value, str) else typed(data, "penalty", float, p)

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import SceneError, check_keys, finite, positive, require, scalars, typed
+from .errors import SceneError, check_keys, finite, positive, require, typed
 
 
 @dataclass(frozen=True)
@@ -190,19 +190,19 @@ def table_from_value(value, path: str, base: Path, column: str, x_name: str = "t
                  x_name=x_name)
 
 
-_MATERIAL_SCALARS = {"E_parallel": float, "E_perpendicular": float, "nu_parallel": float, "nu_perpendicular": float,
-                     "G_parallel": float, "alpha_parallel": float, "alpha_perpendicular": float,
-                     "reference_temperature": float, "density": float}
-_MATERIAL_TABLES = {"strain_parallel": "strain_parallel", "strain_perpendicular": "strain_perpendicular",
-                    "modulus_parallel": "E_parallel", "modulus_perpendicular": "E_perpendicular"}
+# The tables' default CSV columns (a modulus table's column is named after the modulus it replaces).
+_TABLE_COLUMNS = {"strain_parallel": "strain_parallel", "strain_perpendicular": "strain_perpendicular",
+                  "modulus_parallel": "E_parallel", "modulus_perpendicular": "E_perpendicular"}
 
 
 def material_from_dict(data: dict, path: str, base: Path, parent: Material | None = None) -> Material:
-    check_keys(data, set(_MATERIAL_SCALARS) | set(_MATERIAL_TABLES), path)
-    kwargs: dict[str, Any] = scalars(data, _MATERIAL_SCALARS, path)
-    for key, column in _MATERIAL_TABLES.items():
+    from .schema import allowed, field_name, read_scalars  # it imports this module's dataclasses
+
+    check_keys(data, allowed("material"), path)
+    kwargs: dict[str, Any] = read_scalars(data, "material", path)
+    for key, column in _TABLE_COLUMNS.items():
         if key in data:
-            kwargs[key] = table_from_value(data[key], f"{path}.{key}", base, column)
+            kwargs[field_name("material", key)] = table_from_value(data[key], f"{path}.{key}", base, column)
     kwargs["path"] = path
     if parent is not None:
         return replace(parent, **kwargs)
@@ -217,13 +217,15 @@ def _fraction(value, path: str, base: Path) -> float | Table:
 
 
 def layers_from_list(items, base: Path, material: Material) -> tuple[Ply, ...]:
+    from .schema import allowed, read_scalars
+
     require(isinstance(items, list) and items, "layers", "expected an array of tables [[layers]]")
     plies = []
     for i, item in enumerate(items):
         p = f"layers[{i}]"
-        check_keys(item, {"fraction", "tilt", "angle", "material"}, p)
+        check_keys(item, allowed("layers"), p)
         require("fraction" in item, f"{p}.fraction", "required: the ply's share of the thickness")
-        kwargs = scalars(item, {"tilt": float, "angle": float}, p)
+        kwargs = read_scalars(item, "layers", p)
         kwargs["fraction"] = _fraction(item["fraction"], f"{p}.fraction", base)
         if "material" in item:
             kwargs["material"] = material_from_dict(item["material"], f"{p}.material", base, parent=material)

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import SceneError, check_keys, finite, point, positive, require, scalars, typed
+from .errors import SceneError, check_keys, finite, point, positive, require
 from .geometry import Geometry, Thickness, geometry_from_dict
 from .loads import Contact, Dynamics, Gravity, contact_from_dict, dynamics_from_dict, gravity_from_dict
 from .material import Material, Ply, Table, layers_from_list, material_from_dict, read_csv_columns
@@ -314,15 +314,15 @@ class Scene:
 # --------------------------------------------------------------------------- dict → dataclasses
 
 def _director(data: dict) -> Director:
+    from .schema import allowed, read_scalars  # it imports this module's dataclasses
+
     p = "director"
-    check_keys(data, {"profile", "tilt", "angle", "tilt_bottom", "tilt_top", "angle_bottom", "angle_top",
-                       "in_plane"}, p)
-    kwargs = scalars(data, {"profile": str, "tilt": float, "angle": float, "tilt_bottom": float, "tilt_top": float,
-                             "angle_bottom": float, "angle_top": float}, p)
+    check_keys(data, allowed(p), p)
+    kwargs = read_scalars(data, p)
     if "in_plane" in data:
         q = f"{p}.in_plane"
-        check_keys(data["in_plane"], {"pattern", "angle", "center"}, q)
-        ip = scalars(data["in_plane"], {"pattern": str, "angle": float}, q)
+        check_keys(data["in_plane"], allowed(q), q)
+        ip = read_scalars(data["in_plane"], q)
         if "center" in data["in_plane"]:
             ip["center"] = point(data["in_plane"]["center"], f"{q}.center")
         kwargs["in_plane"] = InPlane(**ip)
@@ -330,37 +330,32 @@ def _director(data: dict) -> Director:
 
 
 def _model(data: dict) -> Model:
+    from .schema import allowed, read_scalars
+
     p = "model"
-    check_keys(data, {"fidelity", "kind", "size", "size_across", "cells_through_thickness", "degree", "cell",
-                       "quadrature_degree"}, p)
-    kwargs = scalars(data, {"fidelity": str, "kind": str, "size": float, "size_across": float,
-                             "cells_through_thickness": int, "degree": int, "cell": str, "quadrature_degree": int}, p)
-    return Model(**kwargs)
+    check_keys(data, allowed(p), p)
+    return Model(**read_scalars(data, p))
 
 
 def _solver(data: dict) -> Solver:
+    from .schema import allowed, read_scalars
+
     p = "solver"
-    check_keys(data, {"method", "initial_step", "min_step", "max_step", "switch_step", "max_iterations",
-                       "target_iterations", "rtol", "atol", "stol", "stress_predictor", "stability",
-                       "newton", "petsc_options"}, p)
-    kwargs = scalars(data, {"method": str, "initial_step": float, "min_step": float, "max_step": float,
-                             "switch_step": float,
-                             "max_iterations": int, "target_iterations": int, "rtol": float, "atol": float,
-                             "stol": float,
-                             "stress_predictor": str, "stability": str, "newton": str}, p)
+    check_keys(data, allowed(p), p)
+    kwargs = read_scalars(data, p)
     if "petsc_options" in data:
-        options = data["petsc_options"]
+        options = data["petsc_options"]  # free-form: any key
         check_keys(options, set(options) if isinstance(options, dict) else set(), f"{p}.petsc_options")
         kwargs["petsc_options"] = tuple((str(k), str(v)) for k, v in options.items())
     return Solver(**kwargs)
 
 
 def _output(data: dict) -> Output:
+    from .schema import allowed, read_scalars
+
     p = "output"
-    check_keys(data, {"every", "centerline", "centerline_points", "vtk", "pictures", "picture_field", "markers",
-                       "checkpoint_every"}, p)
-    kwargs = scalars(data, {"every": int, "centerline_points": int, "vtk": bool, "picture_field": str,
-                            "checkpoint_every": int}, p)
+    check_keys(data, allowed(p), p)
+    kwargs = read_scalars(data, p)
     if "pictures" in data:
         pictures = data["pictures"]
         require(isinstance(pictures, list), f"{p}.pictures", "expected a list of temperatures or 'last'")
@@ -378,12 +373,10 @@ def _output(data: dict) -> Output:
 
 def scene_from_dict(data: dict, base: Path = Path(".")) -> Scene:
     """Build a Scene from parsed TOML, checking every key and type."""
-    sections = {"name", "geometry", "director", "layers", "material", "temperature", "supports", "model", "solver",
-                "output", "gravity", "contact", "dynamics"}
-    check_keys(data, sections, "")
-    kwargs: dict[str, Any] = {}
-    if "name" in data:
-        kwargs["name"] = typed(data, "name", str, "")
+    from .schema import allowed, read_scalars
+
+    check_keys(data, allowed(""), "")
+    kwargs: dict[str, Any] = read_scalars(data, "")
     require("geometry" in data, "geometry", "required section [geometry] is missing")
     kwargs["geometry"] = geometry_from_dict(data["geometry"])
     material = material_from_dict(data.get("material", {}), "material", base)
@@ -402,8 +395,8 @@ def scene_from_dict(data: dict, base: Path = Path(".")) -> Scene:
     if "temperature" in data:
         kwargs["temperature"] = temperature_from_dict(data["temperature"])
     if "supports" in data:
-        check_keys(data["supports"], {"clamp"}, "supports")
-        kwargs["supports"] = Supports(**scalars(data["supports"], {"clamp": str}, "supports"))
+        check_keys(data["supports"], allowed("supports"), "supports")
+        kwargs["supports"] = Supports(**read_scalars(data["supports"], "supports"))
     readers = {"model": _model, "solver": _solver, "output": _output, "gravity": gravity_from_dict,
                "contact": contact_from_dict, "dynamics": dynamics_from_dict}
     for key, read in readers.items():

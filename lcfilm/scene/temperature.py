@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import SceneError, check_keys, finite, point, positive, require, scalars
+from .errors import SceneError, check_keys, finite, point, positive, require
 
 TEMPERATURE_KINDS = ("uniform", "table", "gradient", "function", "hot-plate", "heat-exchange")
 FIELD_KINDS = ("gradient", "function", "hot-plate", "heat-exchange")  # temperatures that vary over the film
@@ -182,16 +182,16 @@ class Temperature:
 
 
 def temperature_from_dict(data: dict) -> Temperature:
+    from .schema import allowed, field_name, read_scalars  # it imports this module's dataclass
+
     p = "temperature"
-    numbers = ("start", "end", "plate", "far", "distance", "gap", "rise_time", "lag", "air", "initial", "specific_heat",
-               "air_conductivity", "air_film_coefficient", "air_gap")
-    check_keys(data, {"kind", "time", "value", "from", "to", *numbers}, p)
-    kwargs = scalars(data, {"kind": str, **{name: float for name in numbers}}, p)
+    check_keys(data, allowed(p), p)
+    kwargs = read_scalars(data, p)
     require(kwargs.get("kind") != "function", f"{p}.kind", "'function' is for the Python API (a callable); in "
             "a scene file, expected one of uniform, table, gradient")
     for key in ("from", "to"):
         if key in data:
-            kwargs[f"{key}_point"] = point(data[key], f"{p}.{key}")
+            kwargs[field_name(p, key)] = point(data[key], f"{p}.{key}")
     if kwargs.get("kind") in ("table", "hot-plate", "heat-exchange"):
         for key in ("start", "end"):
             require(key not in data, f"{p}.{key}", f"a {kwargs['kind']} temperature's start and end are derived "
@@ -202,5 +202,5 @@ def temperature_from_dict(data: dict) -> Temperature:
             values = data[key]
             require(isinstance(values, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
                                                      for v in values), f"{p}.{key}", "expected a list of numbers")
-            kwargs[key] = tuple(float(v) for v in values)
+            kwargs[field_name(p, key)] = tuple(float(v) for v in values)
     return Temperature(**kwargs)
