@@ -198,14 +198,13 @@ def test_error_controlled_steps_shrink_for_newton_only_beyond_a_multiple_of_its_
     """With the error estimate in control a step that took 15 Newton iterations (target 10) and left a small
     error still grows; the Newton-count controller alone shrinks it. Beyond the multiple it shrinks, and a large
     error estimate shortens it by 0.9 (tolerance / e)^{1/3} whatever Newton did."""
-    from types import SimpleNamespace
 
-    from lcfilm.solvers.step_control import GROWTH, SHRINK
+    from lcfilm.solvers.step_control import GROWTH, SHRINK, StepSize
     from lcfilm.solvers.timestepper import NEWTON_TARGET_FACTOR, TimeStepper
 
     stepper = TimeStepper.__new__(TimeStepper)  # the controller alone, without a model
-    stepper.settings = SimpleNamespace(smallest_step=1e-9, largest_step=1.0)
-    stepper.step, stepper.error_tolerance = 1e-3, 1.0
+    stepper.step_size = StepSize(1e-3, smallest=1e-9, largest=1.0, target=10, name="time step", unit=" s")
+    stepper.error_tolerance = 1.0
     for controlled, factor in ((True, GROWTH), (False, SHRINK)):
         stepper.error_controlled = controlled
         assert stepper._next_step(1e-3, 15, 10, 1e-6) == pytest.approx(factor * 1e-3, rel=1e-12)
