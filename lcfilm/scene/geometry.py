@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import check_keys, point, positive, require
+from .errors import point, positive, require
 
 
 @dataclass(frozen=True)
@@ -172,13 +172,12 @@ def _polygon_area(vertices) -> float:
 
 
 def thickness_from_value(value, path: str) -> Thickness:
-    from .schema import allowed, field_name, read_scalars  # it imports this module's dataclasses
+    from .schema import field_name, read_scalars  # it imports this module's dataclasses
 
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         positive(value, path)
         return Thickness(kind="uniform", value=float(value))
     section = "geometry.thickness"
-    check_keys(value, allowed(section), path)
     kwargs = read_scalars(value, section, path)
     kind = kwargs.pop("kind", "uniform")
     for key in ("from", "to", "center"):
@@ -192,10 +191,9 @@ def thickness_from_value(value, path: str) -> Thickness:
 
 
 def geometry_from_dict(data: dict) -> Geometry:
-    from .schema import allowed, read_scalars
+    from .schema import read_scalars
 
     p = "geometry"
-    check_keys(data, allowed(p), p)
     kwargs = read_scalars(data, p)
     if "vertices" in data:
         require(isinstance(data["vertices"], list), f"{p}.vertices", "expected a list of [x, y]")

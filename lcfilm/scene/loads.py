@@ -112,14 +112,12 @@ class Dynamics:
 
 
 def dynamics_from_dict(data: dict) -> Dynamics:
-    from .schema import allowed, read_scalars  # it imports this module's dataclasses
+    from .schema import read_scalars  # it imports this module's dataclasses
 
     p = "dynamics"
-    check_keys(data, allowed(p), p)
     kwargs = read_scalars(data, p)
     if "damping" in data:
         damping = data["damping"]
-        check_keys(damping, allowed(f"{p}.damping"), f"{p}.damping")
         kwargs.update(read_scalars(damping, f"{p}.damping"))
     return Dynamics(**kwargs)
 
@@ -136,10 +134,9 @@ def gravity_from_dict(data: dict) -> Gravity:
 
 
 def contact_from_dict(data: dict) -> Contact:
-    from .schema import allowed, read_scalars
+    from .schema import read_scalars
 
     p = "contact"
-    check_keys(data, allowed(p), p)
     kwargs = read_scalars(data, p)
     if "penalty" in data:
         value = data["penalty"]

@@ -196,9 +196,8 @@ _TABLE_COLUMNS = {"strain_parallel": "strain_parallel", "strain_perpendicular": 
 
 
 def material_from_dict(data: dict, path: str, base: Path, parent: Material | None = None) -> Material:
-    from .schema import allowed, field_name, read_scalars  # it imports this module's dataclasses
+    from .schema import field_name, read_scalars  # it imports this module's dataclasses
 
-    check_keys(data, allowed("material"), path)
     kwargs: dict[str, Any] = read_scalars(data, "material", path)
     for key, column in _TABLE_COLUMNS.items():
         if key in data:

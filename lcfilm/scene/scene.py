@@ -314,14 +314,12 @@ class Scene:
 # --------------------------------------------------------------------------- dict → dataclasses
 
 def _director(data: dict) -> Director:
-    from .schema import allowed, read_scalars  # it imports this module's dataclasses
+    from .schema import read_scalars  # it imports this module's dataclasses
 
     p = "director"
-    check_keys(data, allowed(p), p)
     kwargs = read_scalars(data, p)
     if "in_plane" in data:
         q = f"{p}.in_plane"
-        check_keys(data["in_plane"], allowed(q), q)
         ip = read_scalars(data["in_plane"], q)
         if "center" in data["in_plane"]:
             ip["center"] = point(data["in_plane"]["center"], f"{q}.center")
@@ -330,18 +328,16 @@ def _director(data: dict) -> Director:
 
 
 def _model(data: dict) -> Model:
-    from .schema import allowed, read_scalars
+    from .schema import read_scalars
 
     p = "model"
-    check_keys(data, allowed(p), p)
     return Model(**read_scalars(data, p))
 
 
 def _solver(data: dict) -> Solver:
-    from .schema import allowed, read_scalars
+    from .schema import read_scalars
 
     p = "solver"
-    check_keys(data, allowed(p), p)
     kwargs = read_scalars(data, p)
     if "petsc_options" in data:
         options = data["petsc_options"]  # free-form: any key
@@ -351,10 +347,9 @@ def _solver(data: dict) -> Solver:
 
 
 def _output(data: dict) -> Output:
-    from .schema import allowed, read_scalars
+    from .schema import read_scalars
 
     p = "output"
-    check_keys(data, allowed(p), p)
     kwargs = read_scalars(data, p)
     if "pictures" in data:
         pictures = data["pictures"]
@@ -373,9 +368,8 @@ def _output(data: dict) -> Output:
 
 def scene_from_dict(data: dict, base: Path = Path(".")) -> Scene:
     """Build a Scene from parsed TOML, checking every key and type."""
-    from .schema import allowed, read_scalars
+    from .schema import read_scalars
 
-    check_keys(data, allowed(""), "")
     kwargs: dict[str, Any] = read_scalars(data, "")
     require("geometry" in data, "geometry", "required section [geometry] is missing")
     kwargs["geometry"] = geometry_from_dict(data["geometry"])
@@ -395,7 +389,6 @@ def scene_from_dict(data: dict, base: Path = Path(".")) -> Scene:
     if "temperature" in data:
         kwargs["temperature"] = temperature_from_dict(data["temperature"])
     if "supports" in data:
-        check_keys(data["supports"], allowed("supports"), "supports")
         kwargs["supports"] = Supports(**read_scalars(data["supports"], "supports"))
     readers = {"model": _model, "solver": _solver, "output": _output, "gravity": gravity_from_dict,
                "contact": contact_from_dict, "dynamics": dynamics_from_dict}

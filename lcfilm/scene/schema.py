@@ -14,7 +14,7 @@ import dataclasses
 import re
 from dataclasses import dataclass
 
-from .errors import typed
+from .errors import check_keys, typed
 from .geometry import Geometry, Thickness
 from .loads import Contact, Dynamics, Gravity
 from .material import Material, Ply
@@ -265,9 +265,11 @@ def allowed(path: str) -> set[str]:
 
 
 def read_scalars(data: dict, path: str, where: str | None = None) -> dict:
-    """The section's simple scalars present in ``data``, type-checked, as dataclass field kwargs.
-    ``where`` names the section in messages (default ``path``; e.g. ``layers[2]`` for ``layers``)."""
+    """Check ``data``'s keys against section ``path`` (an unknown key is an error), then return its simple
+    scalars, type-checked, as dataclass field kwargs. ``where`` names the section in messages (default
+    ``path``; e.g. ``layers[2]`` for ``layers``)."""
     where = path if where is None else where
+    check_keys(data, allowed(path), where)
     return {k.field: typed(data, k.toml, SCALAR_KINDS[k.kind], where) for k in SECTION[path].keys
             if k.kind in SCALAR_KINDS and k.toml in data}
 

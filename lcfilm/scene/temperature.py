@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import SceneError, check_keys, finite, point, positive, require
+from .errors import SceneError, finite, point, positive, require
 
 TEMPERATURE_KINDS = ("uniform", "table", "gradient", "function", "hot-plate", "heat-exchange")
 FIELD_KINDS = ("gradient", "function", "hot-plate", "heat-exchange")  # temperatures that vary over the film
@@ -182,10 +182,9 @@ class Temperature:
 
 
 def temperature_from_dict(data: dict) -> Temperature:
-    from .schema import allowed, field_name, read_scalars  # it imports this module's dataclass
+    from .schema import field_name, read_scalars  # it imports this module's dataclass
 
     p = "temperature"
-    check_keys(data, allowed(p), p)
     kwargs = read_scalars(data, p)
     require(kwargs.get("kind") != "function", f"{p}.kind", "'function' is for the Python API (a callable); in "
             "a scene file, expected one of uniform, table, gradient")
