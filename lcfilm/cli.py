@@ -1,7 +1,8 @@
 """The ``lcfilm`` command: run, check, validate, render, plot, classify.
 
-Exit codes: 0 success, 1 a solve or validation that failed, 2 invalid input.
-Only rank 0 prints; no traceback unless ``--debug``.
+Exit codes (``main``): 0 done, 1 a solve or validation that failed or was stopped, 2 bad input, 3 an
+internal error (its traceback in a log). Every rank exits with the same code; only rank 0 prints; no
+traceback on the terminal unless ``--debug``.
 """
 
 from __future__ import annotations
@@ -45,20 +46,21 @@ def _load(path: str, fidelity: str | None) -> Scene:
     return scene
 
 
-RUN_FILE = "run.json"  # how a results directory was made: what --resume needs to make it again
-
-
 def cmd_run(args) -> int:
-    from .run.output import write_json_atomic
+    from .parallel import on_rank_zero
+    from .run import directory
+    from .run.checkpoint import scene_fingerprint
     from .run.solve import solve
+    from .solvers.newton import check_petsc_options
 
     resume = args.resume is not None
     if resume:
         out = Path(args.resume)
-        try:
-            made = json.loads((out / RUN_FILE).read_text())
-        except FileNotFoundError:
-            raise SceneError("--resume", f"{out} holds no {RUN_FILE}: not a results directory of lcfilm run") from None
+        made = directory.read_json(out / directory.RUN_FILE, "--resume")
+        missing = [key for key in ("scene", "fidelity", "petsc_options", "pictures") if key not in made]
+        if missing:
+            raise SceneError("--resume", f"{out / directory.RUN_FILE} lacks {', '.join(missing)}: not written by "
+                             "lcfilm run")
         if args.scene is not None and Path(args.scene).resolve() != Path(made["scene"]):
             raise SceneError("--resume", f"{out} was made from {made['scene']}, not {args.scene}")
         args.scene, args.fidelity, args.petsc_option = made["scene"], made["fidelity"], made["petsc_options"]
@@ -66,15 +68,28 @@ def cmd_run(args) -> int:
     elif args.scene is None:
         raise SceneError("scene", "expected a scene file (or --resume DIR)")
     scene = _load(args.scene, args.fidelity)
-    if not resume:
+    options = _petsc_options(args.petsc_option)
+    check_petsc_options(options)
+    if resume:
+        if scene.dynamics is None:
+            raise SceneError("--resume", f"{out} holds a quasi-static run, which keeps no checkpoints: run it again "
+                             "(it starts from the flat film)")
+        done = _finished_at(out, scene)
+        if done is not None:
+            say(f"{scene.name}: nothing left to do: {out} completed at t = {done:.6g} s = dynamics.end_time "
+                "(raise dynamics.end_time to extend it)")
+            return 0
+    else:
         out = Path(args.out) if args.out else Path("results") / scene.name
-        if MPI.COMM_WORLD.rank == 0:
-            out.mkdir(parents=True, exist_ok=True)
-            write_json_atomic(out / RUN_FILE, {"scene": str(Path(args.scene).resolve()), "fidelity": args.fidelity,
-                                               "petsc_options": args.petsc_option or [], "pictures": args.pictures})
+        on_rank_zero(lambda: directory.check_out(out, scene_fingerprint(scene), scene.name, args.overwrite,
+                                                  args.scene))
+    args.log_directory = out
     if args.pictures and not scene.output.pictures:
         scene = replace(scene, output=replace(scene.output, pictures=("last",)))
-    result = solve(scene, out=out, petsc_options=_petsc_options(args.petsc_option), resume=resume)
+    record = {"scene": str(Path(args.scene).resolve()), "fidelity": args.fidelity, "name": scene.name,
+              "fingerprint": scene_fingerprint(scene), "petsc_options": args.petsc_option or [],
+              "pictures": args.pictures}
+    result = solve(scene, out=out, petsc_options=options, resume=resume, run_record=None if resume else record)
     final = result.final or {}
     say(f"{scene.name}: {result.status}: {result.message}")
     at = f"t = {final.get('time', 0.0):.6g} s, " if scene.dynamics is not None else ""
@@ -87,27 +102,59 @@ def cmd_run(args) -> int:
         m = result.motion
         say(f"  motion: {m['classification']} ({m['reason']}); {m['cycles']} cycle(s), lift {m['lift_max_mm']:.3g} mm")
     say(f"  results in {out}")
+    if result.status == "interrupted":
+        how = (f"continue with `lcfilm run --resume {out}`" if scene.dynamics is not None else
+               "a quasi-static run starts again from the flat film: run it again to finish")
+        say(f"lcfilm: {scene.name}: {result.message}; the converged steps are in {out}: {how}", sys.stderr)
     return 0 if result.completed else 1
 
 
+def _finished_at(out: Path, scene: Scene) -> float | None:
+    """The end time of a dynamic run that ``out`` holds completed to the scene's ``dynamics.end_time`` (None:
+    not completed, or a later end time asks for more)."""
+    from .run.directory import read_json
+
+    if not (out / "summary.json").exists():
+        return None
+    summary = read_json(out / "summary.json", "--resume")
+    final = summary.get("final") or {}
+    reached = final.get("time")
+    if summary.get("status") == "completed" and reached is not None \
+            and reached >= scene.dynamics.end_time * (1.0 - 1e-12):
+        return float(reached)
+    return None
+
+
+def _results(path: str, needs: str = "summary.json") -> Path:
+    """A results directory given on the command line: it must hold ``needs``."""
+    results = Path(path)
+    if not results.is_dir():
+        raise SceneError("results", f"{results} is not a directory: expected a results directory of lcfilm run")
+    if not (results / needs).exists():
+        raise SceneError("results", f"{results} holds no {needs}: not a results directory of lcfilm run")
+    return results
+
+
 def cmd_render(args) -> int:
+    from .parallel import on_rank_zero
     from .post.pictures import render
 
-    if MPI.COMM_WORLD.rank == 0:
-        width, _, height = args.size.partition("x")
-        paths = render(args.results, wanted=args.at or ["last"], field=args.field, animate=args.animate,
-                       size=(int(width), int(height)))
-        for path in paths:
-            say(f"  wrote {path}")
+    results = _results(args.results, "film.pvd")
+    width, _, height = args.size.partition("x")
+    paths = on_rank_zero(lambda: render(results, wanted=args.at or ["last"], field=args.field,
+                                        animate=args.animate, size=(int(width), int(height))))
+    for path in paths or []:
+        say(f"  wrote {path}")
     return 0
 
 
 def cmd_plot(args) -> int:
+    from .parallel import on_rank_zero
     from .post.plots import plot
 
-    if MPI.COMM_WORLD.rank == 0:
-        for path in plot(args.results):
-            say(f"  wrote {path}")
+    results = _results(args.results)
+    for path in on_rank_zero(lambda: plot(results)) or []:
+        say(f"  wrote {path}")
     return 0
 
 
@@ -118,16 +165,14 @@ def cmd_classify(args) -> int:
     directory that ``lcfilm.solve(scene, out=DIR)`` wrote has no run.json, and its summary's
     ``motion_inputs`` (the thresholds the run was classified with) serve instead."""
     from .post.motion import classify_steps, describe_motion
+    from .run.directory import RUN_FILE, read_json
 
-    results = Path(args.results)
-    try:
-        summary = json.loads((results / "summary.json").read_text())
-    except FileNotFoundError:
-        raise SceneError("results", f"{results} holds no summary.json: not a results directory") from None
+    results = _results(args.results)
+    summary = read_json(results / "summary.json", "results")
     steps = summary.get("steps") or []
     finished = summary.get("status") == "completed"
     if (results / RUN_FILE).exists():
-        made = json.loads((results / RUN_FILE).read_text())
+        made = read_json(results / RUN_FILE, "results")
         scene = _load(made["scene"], made["fidelity"])
         from .run.checkpoint import recorded_fingerprint, scene_fingerprint
 
@@ -208,9 +253,14 @@ def cmd_check(args) -> int:
 
 
 def cmd_validate(args) -> int:
+    from .validation import cases
     from .validation.suite import run_validation
 
-    ok = run_validation(fidelity=args.fidelity, wanted=args.case, printer=say)
+    known = [case.name for case in cases()]
+    for name in args.case or []:
+        if name not in known:
+            raise SceneError("--case", f"unknown case {name!r}; expected one of: {', '.join(known)}")
+    ok = run_validation(fidelity=args.fidelity or "balanced", wanted=args.case, printer=say)
     return 0 if ok else 1
 
 
@@ -220,11 +270,22 @@ def _global_flags(parser: argparse.ArgumentParser, default) -> None:
     parser.add_argument("--verbose", action="store_true", default=default, help="debug logging")
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, printing (help, usage, its errors) on rank 0 only."""
+
+    def _print_message(self, message, file=None):
+        if MPI.COMM_WORLD.rank == 0:
+            super()._print_message(message, file)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="lcfilm", description="Shape changes of heated liquid-crystal polymer "
+    parser = _Parser(prog="lcfilm", description="Shape changes of heated liquid-crystal polymer "
                                      "films (FEniCSx).")
     parser.add_argument("--version", action="version", version=f"lcfilm {__version__}")
     _global_flags(parser, False)
+    # Also before the subcommand (run, check, validate take it), where it is easily put.
+    parser.add_argument("--fidelity", choices=FIDELITIES, default=None, help="override [model] fidelity (run, "
+                        "check, validate)")
     # The same flags after the subcommand: a subparser's defaults would overwrite what was given before it,
     # so there they default to "not given" (SUPPRESS) and leave the main parser's value alone.
     flags = argparse.ArgumentParser(add_help=False)
@@ -237,11 +298,13 @@ def build_parser() -> argparse.ArgumentParser:
     run = command("run", "solve a scene and write its results directory")
     run.add_argument("scene", nargs="?", help="scene file (TOML)")
     run.add_argument("--out", help="results directory (default: results/NAME)")
-    run.add_argument("--fidelity", choices=FIDELITIES, help="override [model] fidelity")
+    run.add_argument("--fidelity", choices=FIDELITIES, default=argparse.SUPPRESS, help="override [model] fidelity")
     run.add_argument("--petsc-option", action="append", metavar="KEY=VALUE",
                      help="PETSc option for the solver, e.g. snes_linesearch_type=bt (repeatable)")
     run.add_argument("--pictures", action="store_true",
                      help="write PNGs of the deformed film ([output] pictures, or the last step)")
+    run.add_argument("--overwrite", action="store_true",
+                     help="replace the results of another scene that --out holds (and its checkpoints)")
     run.add_argument("--resume", metavar="DIR",
                      help="continue the dynamic run in DIR from its last checkpoint (same ranks, same scene)")
     run.set_defaults(func=cmd_run)
@@ -269,38 +332,83 @@ def build_parser() -> argparse.ArgumentParser:
 
     check = command("check", "validate a scene; print it resolved and the model size")
     check.add_argument("scene")
-    check.add_argument("--fidelity", choices=FIDELITIES)
+    check.add_argument("--fidelity", choices=FIDELITIES, default=argparse.SUPPRESS, help="override [model] fidelity")
     check.set_defaults(func=cmd_check)
 
     validate = command("validate", "run the analytical validation cases")
-    validate.add_argument("--fidelity", choices=FIDELITIES, default="balanced")
+    validate.add_argument("--fidelity", choices=FIDELITIES, default=argparse.SUPPRESS,
+                          help="the cases' fidelity (default balanced)")
     validate.add_argument("--case", action="append", help="run only this case (repeatable)")
     validate.set_defaults(func=cmd_validate)
     return parser
 
 
+EXIT_DONE, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    configure_logging(args.verbose, args.quiet)
+    """Exit codes: 0 done; 1 the solve failed or was interrupted (the results up to the last converged step
+    kept); 2 bad input (one line: what was wrong and what was expected); 3 an internal error (a line and the
+    path of a log holding the traceback). Every rank exits with the same code; rank 0 prints the line."""
+    from .parallel import ExitAgreement
+    from .run.stop import stop_on_signals
+    from .solvers.timestepper import CheckpointError
+
+    agreement = ExitAgreement()  # collective: before anything can fail on one rank only
     try:
-        return args.func(args)
-    except SceneError as error:
-        say(f"lcfilm: invalid scene: {error}", sys.stderr)
-        if args.debug:
-            traceback.print_exc()
-        return 2
+        args = build_parser().parse_args(argv)
+    except SystemExit as stop:  # --help, --version, or argparse's own message on a bad command line
+        return int(stop.code or 0)
+    configure_logging(args.verbose, args.quiet)
+    if args.fidelity is not None and args.command not in ("run", "check", "validate"):
+        say(f"lcfilm: invalid input: --fidelity: {args.command} takes no fidelity (run, check and validate do)",
+            sys.stderr)
+        return EXIT_BAD_INPUT
+    code, line, trace = EXIT_DONE, None, None
+    try:
+        with stop_on_signals():
+            code = args.func(args)
+    except (SceneError, CheckpointError) as error:
+        code, line, trace = EXIT_BAD_INPUT, f"lcfilm: {_kind(error)}: {error}", traceback.format_exc()
     except KeyboardInterrupt:
-        say("lcfilm: interrupted (a run's results directory keeps its converged steps; a dynamic run continues "
-            "from its last checkpoint with `lcfilm run --resume DIR`)", sys.stderr)
-        if args.debug:
-            traceback.print_exc()
-        return 130
-    except Exception as error:  # a clear one-line reason; the traceback on request
-        say(f"lcfilm: error: {type(error).__name__}: {error}", sys.stderr)
-        if args.debug:
-            traceback.print_exc()
-        return 1
+        code, trace = EXIT_FAILED, traceback.format_exc()
+        line = ("lcfilm: interrupted (a run's results directory keeps its converged steps; a dynamic run continues "
+                "from its last checkpoint with `lcfilm run --resume DIR`)")
+    except Exception as error:  # noqa: BLE001 - the one place that turns any error into an exit code
+        code, trace = EXIT_INTERNAL, traceback.format_exc()
+        log = _error_log(trace, getattr(args, "log_directory", None))
+        line = f"lcfilm: internal error: {type(error).__name__}: {error} (traceback in {log})"
+    if trace is not None and args.debug:
+        print(trace, file=sys.stderr, flush=True)
+    code, line = agreement.agree(code, line)
+    if line:
+        say(line, sys.stderr)
+    return code
+
+
+def _kind(error: Exception) -> str:
+    path = getattr(error, "path", "")
+    return "invalid input" if not isinstance(error, SceneError) or path.startswith("-") or path == "results" \
+        else "invalid scene"
+
+
+def _error_log(trace: str, directory: Path | None) -> Path:
+    """The traceback of an internal error, in the results directory when there is one (else a temporary file)."""
+    import os
+    import tempfile
+
+    rank = f"-rank{MPI.COMM_WORLD.rank}" if MPI.COMM_WORLD.size > 1 else ""
+    try:
+        if directory is not None and Path(directory).is_dir():
+            path = Path(directory) / f"lcfilm-error{rank}.log"
+            path.write_text(trace)
+            return path
+    except OSError:
+        pass
+    fd, name = tempfile.mkstemp(prefix=f"lcfilm-error{rank}-", suffix=".log")
+    with os.fdopen(fd, "w") as handle:
+        handle.write(trace)
+    return Path(name)
 
 
 if __name__ == "__main__":

@@ -129,7 +129,7 @@ def test_validate_prints_a_table_and_passes():
     result = run_cli("validate", "--fidelity", "fast", "--case", "bilayer-unequal")
     assert result.returncode == 0, result.stdout + result.stderr
     assert "bilayer-unequal" in result.stdout and "max |error|" in result.stdout and "ok" in result.stdout
-    assert run_cli("validate", "--case", "nonsense").returncode == 1
+    assert run_cli("validate", "--case", "nonsense").returncode == 2  # bad input
 
 
 @pytest.mark.mpi

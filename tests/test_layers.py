@@ -6,8 +6,9 @@ import ast
 from conftest import ROOT
 
 PACKAGE = ROOT / "lcfilm"
-# Top to bottom; a module may import those below it. Leaves (no lcfilm imports): _compat, _version, log.
-ORDER = ("cli", "validation", "run", "solvers", "post", "fem", "plan", "scene", "log", "_compat", "_version")
+# Top to bottom; a module may import those below it. Leaves (no lcfilm imports): parallel, log, _compat, _version.
+ORDER = ("cli", "validation", "run", "solvers", "post", "fem", "plan", "scene", "parallel", "log", "_compat",
+         "_version")
 EQUAL = {frozenset(("solvers", "post"))}  # side by side: neither imports the other
 
 

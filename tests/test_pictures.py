@@ -110,8 +110,8 @@ def test_plot_of_a_continuation_run_has_an_arc_length_plot(tmp_path):
 
 def test_plot_of_a_folder_without_summary_fails_clearly(tmp_path):
     out = run_cli("plot", str(tmp_path))
-    assert out.returncode == 1
-    assert "summary.json does not exist" in out.stderr
+    assert out.returncode == 2  # bad input
+    assert "holds no summary.json" in out.stderr
 
 
 def test_frames_of_a_dynamic_run_are_labelled_by_time_while_it_runs(tmp_path):

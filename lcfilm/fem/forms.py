@@ -27,6 +27,7 @@ from .kinematics import (
     green_lagrange_variation,
     linearised_green_lagrange,
 )
+from .mesh import plane_tolerance
 
 
 @dataclass
@@ -95,7 +96,8 @@ def surface_measure(mesh, kin, quadrature_degree: int, lobatto: bool) -> ufl.Mea
     fdim = mesh.topology.dim - 1
     mesh.topology.create_connectivity(fdim, fdim + 1)
     boundary = dolfinx.mesh.exterior_facet_indices(mesh.topology)
-    mirror = dolfinx.mesh.locate_entities_boundary(mesh, fdim, lambda p: np.abs(p[1]) < 1e-9)
+    tol = plane_tolerance(mesh)
+    mirror = dolfinx.mesh.locate_entities_boundary(mesh, fdim, lambda p: np.abs(p[1]) < tol)
     surface = np.setdiff1d(boundary, mirror).astype(np.int32)
     tags = dolfinx.mesh.meshtags(mesh, fdim, surface, np.ones(len(surface), dtype=np.int32))
     return ufl.Measure("ds", domain=mesh, subdomain_data=tags, metadata=metadata)(1)

@@ -22,7 +22,9 @@ import numpy as np
 from mpi4py import MPI
 
 from .. import _compat
-from ..scene import Geometry
+from ..parallel import on_rank_zero
+from ..scene import Geometry, SceneError
+from ..scene.geometry import without_collinear
 
 logger = logging.getLogger(__name__)
 
@@ -63,7 +65,7 @@ class MeshSpec:
     def key(self) -> str:
         """Hash of what the cached planar mesh depends on (not the plies or the thickness)."""
         payload = json.dumps({"outline": self.geometry.mesh_key(), "size": self.size, "across": self.size_across,
-                              "cell": self.cell, "model": self.model, "version": 6}, sort_keys=True)
+                              "cell": self.cell, "model": self.model, "version": 7}, sort_keys=True)
         return hashlib.sha1(payload.encode()).hexdigest()[:16]
 
 
@@ -103,7 +105,8 @@ def _add_outline(gmsh, geometry: Geometry, half: bool = False) -> int:
         loop = occ.addCurveLoop([occ.addLine(origin, first), arc, occ.addLine(last, origin)])
         surface = occ.addPlaneSurface([loop])
     elif shape == "polygon":
-        points = [occ.addPoint(x, y, 0.0) for x, y in geometry.vertices]
+        # Vertices on a straight run between their neighbours add nothing but tiny edges that gmsh must honour.
+        points = [occ.addPoint(x, y, 0.0) for x, y in without_collinear(geometry.vertices)]
         lines = [occ.addLine(points[i], points[(i + 1) % len(points)]) for i in range(len(points))]
         surface = occ.addPlaneSurface([occ.addCurveLoop(lines)])
     else:  # validated in Geometry
@@ -155,10 +158,16 @@ def _planar_mesh(spec: MeshSpec) -> tuple[np.ndarray, np.ndarray]:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.add(f"lcfilm-{spec.key()}")
         quads = spec.cell == "hexahedron"
-        surface = _add_outline(gmsh, spec.geometry, half=spec.model == "half")
-        width = spec.geometry.width / (2 if spec.model == "half" else 1)
-        _mesh_planar(gmsh, spec.geometry, surface, spec.size, spec.size_across or spec.size, quads, width)
-        gmsh.model.mesh.generate(2)
+        try:
+            surface = _add_outline(gmsh, spec.geometry, half=spec.model == "half")
+            width = spec.geometry.width / (2 if spec.model == "half" else 1)
+            _mesh_planar(gmsh, spec.geometry, surface, spec.size, spec.size_across or spec.size, quads, width)
+            gmsh.model.mesh.generate(2)
+        except Exception as error:  # gmsh raises plain Exceptions with its own message
+            key = "geometry.vertices" if spec.geometry.shape == "polygon" else "geometry"
+            raise SceneError(key, f"gmsh could not mesh the {spec.geometry.shape} outline at cell size "
+                             f"{spec.size:.3g} mm ({error}): expected an outline without slivers or edges far "
+                             "shorter than the cell size (model.size)") from None
         tags, coords, _ = gmsh.model.mesh.getNodes()
         points = coords.reshape(-1, 3)[:, :2]
         order = np.argsort(tags)
@@ -228,20 +237,23 @@ def build_mesh(spec: MeshSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> FilmMesh:
     if spec.model == "section":
         return _section_mesh(spec, comm)
     path = cache_dir() / f"{spec.key()}.npz"
-    x = np.zeros((0, 3))
-    cells = np.zeros((0, 8 if spec.cell == "hexahedron" else 4), dtype=np.int64)
-    if comm.rank == 0:
+    def planar() -> tuple[np.ndarray, np.ndarray]:  # rank 0: gmsh, or the cache
         if path.exists():
             data = np.load(path)
-            points, planar = data["points"], data["cells"]
-        else:
-            logger.info("meshing %s (size %.3g mm)", spec.geometry.shape, spec.size)
-            points, planar = _planar_mesh(spec)
-            fd, tmp = tempfile.mkstemp(suffix=".npz", dir=path.parent)
-            os.close(fd)
-            np.savez(tmp, points=points, cells=planar)
-            os.replace(tmp, path)
-        x, cells = extrude(points, planar, layer_fractions(spec), spec.cell)
+            return data["points"], data["cells"]
+        logger.info("meshing %s (size %.3g mm)", spec.geometry.shape, spec.size)
+        points, planar = _planar_mesh(spec)
+        fd, tmp = tempfile.mkstemp(suffix=".npz", dir=path.parent)
+        os.close(fd)
+        np.savez(tmp, points=points, cells=planar)
+        os.replace(tmp, path)
+        return points, planar
+
+    x = np.zeros((0, 3))
+    cells = np.zeros((0, 8 if spec.cell == "hexahedron" else 4), dtype=np.int64)
+    made = on_rank_zero(planar, comm)  # a meshing failure reaches every rank
+    if comm.rank == 0:
+        x, cells = extrude(*made, layer_fractions(spec), spec.cell)
     mesh = _compat.create_mesh(comm, cells, x, spec.cell)
     ply_tags = _ply_tags(mesh, spec, axis=2)
     apply_thickness(mesh, spec, axis=2)
@@ -319,3 +331,11 @@ def mesh_spec(scene, disc) -> MeshSpec:
                     cells_per_ply=disc.cells_per_ply, cell=disc.cell, size_across=disc.size_across,
                     local_fractions=scene.ply_fractions_at if scene.varying_ply_fractions else None,
                     model=disc.model)
+
+
+def plane_tolerance(mesh) -> float:
+    """How close to a plane of the film (its mirror plane, a clamped end) a point lies on it: 1e-9 of the
+    mesh's size over all ranks, so that a scene in metres or in microns finds what one in mm does."""
+    x = mesh.geometry.x
+    local = float(np.ptp(x, axis=0).max()) if len(x) else 0.0
+    return 1e-9 * mesh.comm.allreduce(local, op=MPI.MAX)

@@ -9,7 +9,8 @@ import numpy as np
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from ..scene import Scene
+from ..scene import Scene, SceneError
+from .mesh import plane_tolerance
 
 CLAMPED_ENDS = {"x-min": ("min",), "x-max": ("max",), "x-both": ("min", "max")}
 
@@ -32,13 +33,16 @@ def clamped_ends(V, kin, clamp: str):
     fdim = mesh.topology.dim - 1
     x = mesh.geometry.x
     facets = []
+    low = comm.allreduce(x[:, 0].min() if len(x) else np.inf, op=MPI.MIN)
+    high = comm.allreduce(x[:, 0].max() if len(x) else -np.inf, op=MPI.MAX)
+    tol = plane_tolerance(mesh)  # relative to the film: a scene in metres or in mm finds the same facets
     for end in CLAMPED_ENDS[clamp]:
-        local = x[:, 0].min() if end == "min" else -x[:, 0].max()
-        xc = comm.allreduce(local, op=MPI.MIN) * (1.0 if end == "min" else -1.0)
-        tol = 1e-9 * max(1.0, abs(xc)) + 1e-12
+        xc = low if end == "min" else high
         found = dolfinx.mesh.locate_entities_boundary(mesh, fdim, lambda p, xc=xc, tol=tol: np.abs(p[0] - xc) < tol)
         if comm.allreduce(len(found), op=MPI.SUM) == 0:
-            raise RuntimeError(f"supports.clamp = {clamp!r}: no boundary facets found at x = {xc}")
+            raise SceneError("supports.clamp", f"{clamp!r}: the outline has no edge at its {end}imum x "
+                             f"(x = {xc:.6g}), only a corner: expected an outline with a straight edge there to "
+                             "clamp, or clamp = 'none'")
         facets.append(found)
     dofs = dolfinx.fem.locate_dofs_topological(V, fdim, np.unique(np.concatenate(facets)))
     return dolfinx.fem.dirichletbc(np.zeros(kin.gdim, dtype=PETSc.ScalarType), dofs, V)
@@ -47,7 +51,8 @@ def clamped_ends(V, kin, clamp: str):
 def symmetry_plane(V) -> list:
     """The half model's mirror plane y = 0: no displacement across it."""
     fdim = V.mesh.topology.dim - 1
-    facets = dolfinx.mesh.locate_entities_boundary(V.mesh, fdim, lambda p: np.abs(p[1]) < 1e-9)
+    tol = plane_tolerance(V.mesh)
+    facets = dolfinx.mesh.locate_entities_boundary(V.mesh, fdim, lambda p: np.abs(p[1]) < tol)
     sub = V.sub(1)
     dofs = dolfinx.fem.locate_dofs_topological(sub, fdim, facets)
     return [dolfinx.fem.dirichletbc(PETSc.ScalarType(0), dofs, sub)]

@@ -26,7 +26,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from ..scene import Scene
+import numpy as np
+
+from ..scene import Scene, SceneError
+from ..scene.geometry import without_collinear
 from .checks import check_model_limits
 from .laminate import uniform_through_thickness
 from .models import choose
@@ -106,6 +109,8 @@ def resolve(scene: Scene) -> Discretisation:
         # benchmarks/results/shapes.md).
         cells = level.cells_outline * (2 if "metric" in estimate.case else 1)
         size = model.size or limited(outline_span(geometry) / cells, rate)
+    if geometry.shape == "polygon":
+        check_outline_edges(geometry, size)
     if scene.layers:
         per = model.cells_through_thickness or level.cells_per_ply
         cells = tuple(per for _ in scene.layers)
@@ -121,6 +126,22 @@ def resolve(scene: Scene) -> Discretisation:
                           quadrature_degree=quadrature, cell=model.cell, fidelity=model.fidelity,
                           curvature_estimate=estimate.largest, model=choice.model, model_reason=choice.reason,
                           resolution=estimate.describe())
+
+
+SHORTEST_EDGE = 1.0 / 200.0  # of the cell size: a polygon's edges gmsh must honour, on a mesh that size
+
+
+def check_outline_edges(geometry, size: float) -> None:
+    """Refuse a polygon whose edges (vertices on straight runs dropped) are far shorter than the cell size: gmsh
+    must place a node at every vertex, so such an outline makes a mesh far finer than asked for, or none."""
+    corners = np.asarray(without_collinear(geometry.vertices))
+    lengths = np.linalg.norm(np.roll(corners, -1, axis=0) - corners, axis=1)
+    k = int(np.argmin(lengths))
+    if lengths[k] < SHORTEST_EDGE * size:
+        raise SceneError("geometry.vertices", f"the outline has {len(corners)} corners, and its edge {k} is "
+                         f"{lengths[k]:.3g} mm long, under {SHORTEST_EDGE:g} of the cell size ({size:.3g} mm): too "
+                         "many vertices for this cell size; expected fewer vertices (shape = 'disk' for a round "
+                         f"outline), or a model.size of at most {lengths[k] / SHORTEST_EDGE:.3g} mm")
 
 
 def dofs_estimate(scene: Scene, disc: Discretisation) -> int:

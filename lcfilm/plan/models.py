@@ -110,7 +110,9 @@ def half_eligibility(scene: Scene) -> Eligibility:
         v = np.array(g.vertices)
         mirrored = v * np.array([1.0, -1.0])
         scale = max(np.abs(v).max(), 1.0)
-        distance = np.linalg.norm(v[:, None, :] - mirrored[None, :, :], axis=2).min(axis=1)
+        from scipy.spatial import cKDTree  # each vertex's mirror image among the vertices: n log n, not n²
+
+        distance, _ = cKDTree(mirrored).query(v)
         if distance.max() > 1e-9 * scale:
             failed.append("geometry.vertices are not symmetric about y = 0")
     t = g.thickness

@@ -16,6 +16,7 @@ import numpy as np
 from mpi4py import MPI
 
 from .. import _compat
+from ..scene import SceneError
 
 
 class PointEvaluator:
@@ -30,10 +31,18 @@ class PointEvaluator:
         cells = _compat.colliding_cells(mesh, tree, self.points)
         imap = mesh.topology.index_map(mesh.topology.dim)
         owned = imap.size_local
+        found = [cells.links(i)[cells.links(i) < owned] for i in range(len(self.points))]  # owned: counted once
+        # dolfinx's collision test has an absolute tolerance: a point a hair inside a face of a film measured in
+        # metres, or of one of a thousand plies, can be missed. Such a point is taken by the nearest owned cell
+        # whose box, widened by 1e-6 of the film's size, holds it (and a film size's 1e-6 is nothing to it).
+        unfound = self.comm.allreduce(np.array([len(links) == 0 for links in found], dtype=float), op=MPI.SUM)
+        unfound = np.flatnonzero(unfound == self.comm.size)
+        if len(unfound):
+            for i, cell in zip(unfound, _boxed_cells(mesh, self.points[unfound], owned)):
+                if cell >= 0:
+                    found[i] = np.array([cell], dtype=np.int32)
         local_points, local_cells, index = [], [], []
-        for i in range(len(self.points)):
-            links = cells.links(i)
-            links = links[links < owned]  # owned cells only: each point counted once per owner
+        for i, links in enumerate(found):
             if len(links):
                 local_points.append(self.points[i])
                 local_cells.append(links[0])
@@ -46,7 +55,8 @@ class PointEvaluator:
         self.counts = self.comm.allreduce(counts, op=MPI.SUM)
         missing = np.flatnonzero(self.counts == 0)
         if len(missing):
-            raise ValueError(f"{key}: point {self.points[missing[0]].tolist()} lies outside the film")
+            raise SceneError(key, f"point {self.points[missing[0]].tolist()} (mesh coordinates) lies outside the "
+                             "film: expected points on the film's reference outline")
 
     def _found(self, mesh) -> np.ndarray:
         tree = _compat.bounding_box_tree(mesh)
@@ -62,6 +72,23 @@ class PointEvaluator:
             values[self.index] = function.eval(self.local_points, self.local_cells).reshape(-1, size)
         total = self.comm.allreduce(values, op=MPI.SUM)
         return total / self.counts[:, None]
+
+
+def _boxed_cells(mesh, points: np.ndarray, owned: int) -> np.ndarray:
+    """For each point, the owned cell whose bounding box (widened by 1e-6 of the mesh's size) holds it, the one
+    with the nearest midpoint where several do; -1 where none does. Its rank's size: owned cells only."""
+    x = mesh.geometry.x
+    nodes = x[_compat.geometry_dofmap(mesh)[:owned]]  # (cells, nodes per cell, 3)
+    size = mesh.comm.allreduce(float(np.ptp(x, axis=0).max()) if len(x) else 0.0, op=MPI.MAX)
+    pad = 1e-6 * size
+    low, high = nodes.min(axis=1) - pad, nodes.max(axis=1) + pad
+    middle = nodes.mean(axis=1)
+    chosen = np.full(len(points), -1, dtype=np.int32)
+    for k, point in enumerate(points):
+        inside = np.flatnonzero(np.all((low <= point) & (point <= high), axis=1))
+        if len(inside):
+            chosen[k] = inside[np.argmin(np.linalg.norm(middle[inside] - point, axis=1))]
+    return chosen
 
 
 class Markers:

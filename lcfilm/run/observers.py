@@ -162,11 +162,16 @@ class CheckpointObserver:
 
     def on_step(self, run: RunState) -> None:
         due = run.outcome is not None and run.index % self.every == 0
-        if self.out is not None and (due or run.outcome is None):
-            checkpoint.write(self.out, run.problem.comm, run.stepper.state(), run.result.steps, run.index,
-                             run.problem.scene, run.result.wall_time_s)
+        if due or run.outcome is None:
+            self.write(run)
         if due:
             run.solver.refresh_preconditioner()
+
+    def write(self, run: RunState) -> None:
+        """A checkpoint of the state just recorded (with a results directory)."""
+        if self.out is not None:
+            checkpoint.write(self.out, run.problem.comm, run.stepper.state(), run.result.steps, run.index,
+                             run.problem.scene, run.result.wall_time_s)
 
     def close(self, run: RunState) -> None:
         pass

@@ -23,6 +23,8 @@ from mpi4py import MPI
 
 from .. import _compat
 from .._version import __version__
+from ..parallel import on_rank_zero
+from .directory import prepare
 
 logger = logging.getLogger(__name__)
 
@@ -72,29 +74,32 @@ class ResultsWriter:
     """Writes one run's results directory as the run goes."""
 
     def __init__(self, directory: Path | str, comm: MPI.Comm, problem=None, write_vtk: bool = True,
-                 markers: int = 0, resume_after: tuple[int, float] | None = None):
+                 markers: int = 0, resume_after: tuple[int, float] | None = None, run_record: dict | None = None):
         """``resume_after``: a resumed run's last checkpointed (step, frame label); the files keep what came
-        up to it."""
+        up to it. Otherwise a previous run's files are cleared first, and ``run_record`` is ``run.json``."""
         self.directory = Path(directory)
         self.comm = comm
         self.root = comm.rank == 0
         self.markers = markers
         self.resumed = resume_after
-        if self.root:
-            self.directory.mkdir(parents=True, exist_ok=True)
-            for name, header in (("centerline.csv", "step,temperature,s,x,y,z"),
-                                 ("history.csv", ",".join(history_columns(markers)))):
-                path = self.directory / name
-                if resume_after is None:
-                    path.write_text(header + "\n")
-                else:
-                    _truncate_after_step(path, header, resume_after[0])
-        comm.barrier()
+        self.run_record = run_record
+        on_rank_zero(self._start, comm)
         self._vtk = None
         self._frames = None
         self.problem = problem
         if problem is not None and write_vtk:
             self._setup_vtk(problem)
+
+    def _start(self) -> None:
+        if self.resumed is None:
+            prepare(self.directory, self.run_record)
+        for name, header in (("centerline.csv", "step,temperature,s,x,y,z"),
+                             ("history.csv", ",".join(history_columns(self.markers)))):
+            path = self.directory / name
+            if self.resumed is None:
+                path.write_text(header + "\n")
+            else:
+                _truncate_after_step(path, header, self.resumed[0])
 
     @property
     def _resume_label(self) -> float | None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 from mpi4py import MPI
@@ -10,6 +11,7 @@ from ..fem.problem import FilmProblem
 from ..post.metrics import CenterlineShape
 from ..post.motion import motion_inputs
 from ..scene import Scene
+from .checkpoint import scene_fingerprint
 from .output import versions
 
 
@@ -18,7 +20,7 @@ class Result:
     """What a run produced. ``problem`` holds the final fields (displacement, director, …)."""
 
     scene: Scene
-    status: str  # running (the summary written at every step) | completed | failed
+    status: str  # running (the summary written at every step) | completed | failed | interrupted
     message: str
     dofs: int
     wall_time_s: float
@@ -47,8 +49,14 @@ class Result:
     def final(self) -> dict | None:
         return self.steps[-1] if self.steps else None
 
+    @functools.cached_property
+    def fingerprint(self) -> str:
+        """The scene's fingerprint (``run.checkpoint.scene_fingerprint``): which scene a directory holds."""
+        return scene_fingerprint(self.scene)
+
     def summary(self) -> dict:
-        return {"name": self.scene.name, "status": self.status, "message": self.message, "versions": versions(),
+        return {"name": self.scene.name, "fingerprint": self.fingerprint, "status": self.status,
+                "message": self.message, "versions": versions(),
                 "ranks": MPI.COMM_WORLD.size if self.problem is None else self.problem.comm.size,
                 "dofs": self.dofs, "wall_time_s": self.wall_time_s, "model": self.discretisation,
                 "self_intersection": self.self_intersection, "warnings": self.warnings,

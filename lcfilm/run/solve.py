@@ -28,9 +28,11 @@ from .observers import (
     RunState,
     SelfContact,
     StabilityRecorder,
+    where,
 )
 from .output import ResultsWriter
 from .result import Result
+from .stop import RunInterrupted, StopObserver
 
 logger = logging.getLogger(__name__)
 
@@ -39,10 +41,12 @@ WEIGHT_TOLERANCE = 1e-7  # Newton's absolute tolerance under gravity, per weight
 
 def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM_WORLD,
           petsc_options: dict | None = None, keep_shapes: bool = False, resume: bool = False,
-          observers: tuple = ()) -> Result:
-    """Solve a scene; write the results directory ``out`` as the run goes (when given). ``resume``: continue
-    the dynamic run whose results (and last checkpoint) ``out`` holds. ``observers``: objects of the user's
-    with ``on_step(run)`` and ``close(run)`` (``run.observers``), called after the built-in ones."""
+          observers: tuple = (), run_record: dict | None = None) -> Result:
+    """Solve a scene; write the results directory ``out`` as the run goes (when given: a previous run's files
+    there are replaced). ``resume``: continue the dynamic run whose results (and last checkpoint) ``out``
+    holds. ``observers``: objects of the user's with ``on_step(run)`` and ``close(run)`` (``run.observers``),
+    called after the built-in ones. ``run_record``: the command line's ``run.json``, written once the scene
+    has been meshed and its model built (so a scene that fails before leaves ``out`` as it was)."""
     tick = time.perf_counter()
     if resume and (scene.dynamics is None or out is None):
         raise CheckpointError("only a dynamic run with a results directory has checkpoints to resume from")
@@ -55,7 +59,8 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
                     discretisation=disc.describe(), problem=problem, warnings=scene_warnings(scene))
     run = RunState(problem, solver, make_stepper(problem, solver, monitor), result, tick,
                    earlier=(restart[0]["wall_time_s"] or 0.0) if restart else 0.0)
-    run.observers = standard_observers(run, out, monitor, keep_shapes, restart) + list(observers)
+    run.observers = standard_observers(run, out, monitor, keep_shapes, restart, run_record) + list(observers)
+    run.observers.append(StopObserver(next((o for o in run.observers if isinstance(o, CheckpointObserver)), None)))
     logger.info("%s: %d DOFs on %d rank(s), %s", scene.name, result.dofs, comm.size, disc.describe())
     for warning in result.warnings:
         logger.warning("warning: %s", warning)
@@ -70,6 +75,9 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
             monitor.start()
         outcome = run.stepper.run(run.step)
         result.status, result.message = ("completed" if outcome.completed else "failed"), outcome.message
+    except RunInterrupted as stop:
+        result.status, result.message = "interrupted", f"interrupted by {stop.signal_name} at step {run.index}, " \
+            + where(problem)
     except KeyboardInterrupt:
         result.status, result.message = "failed", "interrupted"
         raise
@@ -91,7 +99,7 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     return result
 
 
-def standard_observers(run: RunState, out, monitor, keep_shapes: bool, restart) -> list:
+def standard_observers(run: RunState, out, monitor, keep_shapes: bool, restart, run_record: dict | None = None) -> list:
     """Progress, the step records, the self-contact check, the stability record, the results directory and
     the checkpoints, as the scene asks for them; ``run.centerline`` and ``run.surface`` (the mid-surface for the
     final fit) are set on the way."""
@@ -110,7 +118,8 @@ def standard_observers(run: RunState, out, monitor, keep_shapes: bool, restart) 
         observers.append(StabilityRecorder(monitor))
     if out is not None:
         writer = ResultsWriter(out, problem.comm, problem, scene.output.vtk, markers=len(scene.output.markers),
-                               resume_after=(restart[1][-1]["step"], restart[0]["time"]) if restart else None)
+                               resume_after=(restart[1][-1]["step"], restart[0]["time"]) if restart else None,
+                               run_record=run_record)
         observers.append(ResultsWriterObserver(writer, centerline, scene.output.every))
     if dynamic:
         observers.append(CheckpointObserver(None if out is None else Path(out), scene.output.checkpoint_every))

@@ -13,8 +13,11 @@ class SceneError(ValueError):
     """An invalid scene; ``path`` is the dotted key that is wrong."""
 
     def __init__(self, path: str, message: str):
-        self.path = path
+        self.path, self.message = path, message
         super().__init__(f"{path}: {message}" if path else message)
+
+    def __reduce__(self):  # sent between ranks (parallel.on_rank_zero) as what it was made of
+        return type(self), (self.path, self.message)
 
 
 def require(condition: bool, path: str, message: str) -> None:

@@ -9,6 +9,8 @@ import numpy as np
 
 from .errors import point, positive, require
 
+MIN_CORNER_ANGLE = 0.1  # degrees: a polygon's sharpest corner (gmsh cannot mesh a spike much thinner)
+
 
 @dataclass(frozen=True)
 class Thickness:
@@ -78,6 +80,8 @@ class Geometry:
         p = "geometry"
         require(self.shape in ("rectangle", "polygon", "disk", "sector"), f"{p}.shape",
                  f"expected 'rectangle', 'polygon', 'disk' or 'sector', got {self.shape!r}")
+        require(self.shape == "polygon" or not self.vertices, f"{p}.vertices",
+                f"only a polygon has vertices: expected shape = 'polygon', or no vertices for a {self.shape}")
         if self.shape == "rectangle":
             positive(self.length, f"{p}.length")
             positive(self.width, f"{p}.width")
@@ -87,6 +91,10 @@ class Geometry:
             crossing = _first_crossing(self.vertices)
             require(crossing is None, f"{p}.vertices", "expected a simple polygon (no edge crossing another), "
                      f"but edges {crossing} cross")
+            angle, corner = smallest_angle(without_collinear(self.vertices))
+            require(angle >= MIN_CORNER_ANGLE, f"{p}.vertices", f"the outline's corner {corner} (after dropping "
+                    f"vertices on straight runs) is a sliver of {angle:.3g}°: expected corners of at least "
+                    f"{MIN_CORNER_ANGLE:g}° (a mesh cannot resolve a thinner spike)")
         else:
             positive(self.radius, f"{p}.radius")
             if self.shape == "sector":
@@ -140,31 +148,87 @@ class Geometry:
 
 
 def _first_crossing(vertices) -> tuple[int, int] | None:
-    """The first pair of non-adjacent edges (i, j) that touch or cross (edge i joins vertex i to i + 1)."""
+    """The first pair of non-adjacent edges (i, j) that touch or cross (edge i joins vertex i to i + 1).
+
+    Edges are binned on a grid of about one edge per cell, and only edges that share a cell are tested, in
+    numpy: a polygon of 20 000 vertices is checked in a fraction of a second."""
     v = np.asarray(vertices, dtype=float)
     n = len(v)
     scale = np.abs(v).max() or 1.0
+    a, b = v, np.roll(v, -1, axis=0)
+    low, high = np.minimum(a, b), np.maximum(a, b)
+    origin = low.min(axis=0)
+    cell = max(float(np.ptp(v, axis=0).max()) / max(np.sqrt(n), 1.0), 1e-12 * scale)
+    first, last = np.floor((low - origin) / cell).astype(np.int64), np.floor((high - origin) / cell).astype(np.int64)
+    edges, keys = [], []
+    for e in range(n):  # the grid cells each edge's box covers (an edge longer than a cell covers several)
+        xs, ys = np.arange(first[e, 0], last[e, 0] + 1), np.arange(first[e, 1], last[e, 1] + 1)
+        if len(xs) * len(ys) > 4 * n:  # a huge edge: every cell of its box would be too many; test it with all
+            xs, ys = np.array([-1]), np.array([-1])
+        gx, gy = np.meshgrid(xs, ys)
+        keys.append(gx.ravel() * 1_000_003 + gy.ravel())
+        edges.append(np.full(gx.size, e))
+    keys, edges = np.concatenate(keys), np.concatenate(edges)
+    everywhere = edges[keys == -1 * 1_000_003 - 1]
+    order = np.argsort(keys, kind="stable")
+    keys, edges = keys[order], edges[order]
+    starts = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
+    pairs = set()
+    for s, e in zip(starts, np.r_[starts[1:], len(keys)]):
+        group = edges[s:e]
+        if len(group) > 1:
+            i, j = np.triu_indices(len(group), 1)
+            pairs.update(zip(group[i].tolist(), group[j].tolist()))
+    pairs.update((min(x, y), max(x, y)) for x in everywhere.tolist() for y in range(n) if x != y)
+    pairs = np.array(sorted((i, j) if i < j else (j, i) for i, j in pairs), dtype=np.int64).reshape(-1, 2)
+    if not len(pairs):
+        return None
+    i, j = pairs[:, 0], pairs[:, 1]
+    neighbours = (j == i + 1) | ((i == 0) & (j == n - 1))
+    i, j = i[~neighbours], j[~neighbours]
+    boxes = np.all(low[i] <= high[j] + 1e-12 * scale, axis=1) & np.all(low[j] <= high[i] + 1e-12 * scale, axis=1)
+    i, j = i[boxes], j[boxes]
+    p1, p2, q1, q2 = a[i], b[i], a[j], b[j]
 
-    def orientation(a, b, c):
-        value = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-        return 0 if abs(value) <= 1e-12 * scale**2 else (1 if value > 0 else -1)
+    def orientation(p, q, r):
+        value = (q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0])
+        return np.where(np.abs(value) <= 1e-12 * scale**2, 0, np.sign(value))
 
-    def on_segment(a, b, c):  # c on segment ab, given collinear
-        return min(a[0], b[0]) - 1e-12 * scale <= c[0] <= max(a[0], b[0]) + 1e-12 * scale and \
-            min(a[1], b[1]) - 1e-12 * scale <= c[1] <= max(a[1], b[1]) + 1e-12 * scale
+    def on_segment(p, q, r):  # r on segment pq, given collinear
+        return np.all((np.minimum(p, q) - 1e-12 * scale <= r) & (r <= np.maximum(p, q) + 1e-12 * scale), axis=1)
 
-    for i in range(n):
-        p1, p2 = v[i], v[(i + 1) % n]
-        for j in range(i + 1, n):
-            if j == i + 1 or (i == 0 and j == n - 1):
-                continue  # neighbours share a vertex
-            q1, q2 = v[j], v[(j + 1) % n]
-            o = (orientation(p1, p2, q1), orientation(p1, p2, q2), orientation(q1, q2, p1), orientation(q1, q2, p2))
-            if (o[0] != o[1] and o[2] != o[3]) or any(
-                    k == 0 and on_segment(*segment) for k, segment in
-                    zip(o, ((p1, p2, q1), (p1, p2, q2), (q1, q2, p1), (q1, q2, p2)))):
-                return (i, j)
-    return None
+    o1, o2, o3, o4 = orientation(p1, p2, q1), orientation(p1, p2, q2), orientation(q1, q2, p1), orientation(q1, q2, p2)
+    hit = ((o1 != o2) & (o3 != o4)) | ((o1 == 0) & on_segment(p1, p2, q1)) | ((o2 == 0) & on_segment(p1, p2, q2)) \
+        | ((o3 == 0) & on_segment(q1, q2, p1)) | ((o4 == 0) & on_segment(q1, q2, p2))
+    if not hit.any():
+        return None
+    k = np.lexsort((j[hit], i[hit]))[0]
+    return int(i[hit][k]), int(j[hit][k])
+
+
+def smallest_angle(vertices) -> tuple[float, int]:
+    """The smallest interior angle of a polygon (degrees) and the vertex it is at."""
+    v = np.asarray(vertices, dtype=float)
+    before, after = np.roll(v, 1, axis=0) - v, np.roll(v, -1, axis=0) - v
+    cosine = np.einsum("ij,ij->i", before, after) / (np.linalg.norm(before, axis=1) * np.linalg.norm(after, axis=1))
+    angles = np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
+    k = int(np.argmin(angles))
+    return float(angles[k]), k
+
+
+def without_collinear(vertices) -> tuple[tuple[float, float], ...]:
+    """The polygon's corners: vertices on a straight run between their neighbours dropped (the same outline)."""
+    v = np.asarray(vertices, dtype=float)
+    scale = np.abs(v).max() or 1.0
+    keep = np.ones(len(v), dtype=bool)
+    while True:
+        w = v[keep]
+        before, after = np.roll(w, 1, axis=0) - w, np.roll(w, -1, axis=0) - w
+        cross = before[:, 0] * after[:, 1] - before[:, 1] * after[:, 0]
+        straight = (np.abs(cross) <= 1e-12 * scale**2) & (np.einsum("ij,ij->i", before, after) < 0)
+        if not straight.any() or len(w) - straight.sum() < 3:
+            return tuple((float(x), float(y)) for x, y in w)
+        keep[np.flatnonzero(keep)[straight]] = False
 
 
 def _polygon_area(vertices) -> float:

@@ -42,7 +42,15 @@ class Table:
 def read_csv_columns(filename: Path, columns: tuple[str, ...], path: str) -> dict[str, tuple[float, ...]]:
     """Read named numeric columns of a CSV file with a header row."""
     require(filename.is_file(), path, f"expected a CSV file, {str(filename)!r} does not exist")
-    with open(filename, newline="") as handle:
+    try:
+        return _read_csv_columns(filename, columns, path)
+    except UnicodeDecodeError as error:
+        raise SceneError(path, f"CSV {filename.name}: expected UTF-8 text, found byte "
+                         f"0x{error.object[error.start]:02x} at offset {error.start}") from None
+
+
+def _read_csv_columns(filename: Path, columns: tuple[str, ...], path: str) -> dict[str, tuple[float, ...]]:
+    with open(filename, newline="", encoding="utf-8-sig") as handle:
         reader = csv.DictReader(row for row in handle if not row.lstrip().startswith("#"))
         header = [h.strip() for h in (reader.fieldnames or [])]
         missing = [c for c in columns if c not in header]

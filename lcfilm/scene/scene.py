@@ -255,6 +255,7 @@ class Scene:
                     "there: a static solve has no equilibrium otherwise")
             require(self.contact.plane == 0.0, "contact.plane", "a static free film rests on the plate: expected 0 "
                     f"(the film's bottom face), got {self.contact.plane!r} (with [dynamics] it may start above)")
+        self._check_temperature_units()
         if self.layers:
             # A scene numbers its own plies (their index names them in messages), and a stack of plies is the
             # director's profile: the plies carry the tilt and angle, [director] only the in-plane pattern.
@@ -275,6 +276,19 @@ class Scene:
                          f"got {total:.12g}")
         else:
             require(self.director.profile != "layers", "layers", "profile 'layers' needs [[layers]]")
+
+    def _check_temperature_units(self) -> None:
+        """A reference temperature in kelvin beside a programme in °C (20 °C written 293.15) would heat the film
+        by 273 K: refused, naming the key."""
+        low, high = self.temperature.span
+        materials = [self.material] + [p.material for p in self.layers if p.material is not None]
+        for material in materials:
+            reference = material.reference_temperature
+            celsius = reference - 273.15
+            if reference - high > 150.0 and low - 50.0 <= celsius <= high + 50.0:
+                raise SceneError(f"{material.path}.reference_temperature", f"{reference:g} reads as kelvin "
+                                 f"({celsius:.6g} °C) beside the temperature programme's {low:g} to {high:g} °C: "
+                                 f"lcfilm's temperatures are all °C; expected {celsius:.6g}")
 
     @property
     def varying_ply_fractions(self) -> bool:
@@ -297,7 +311,7 @@ class Scene:
     def from_toml(cls, filename: str | Path) -> Scene:
         filename = Path(filename)
         try:
-            text = filename.read_text(encoding="utf-8")
+            text = filename.read_text(encoding="utf-8-sig")  # a byte-order mark, as some editors write, is read
         except OSError as error:
             raise SceneError("", f"cannot read scene file {str(filename)!r}: {error.strerror}") from None
         except UnicodeDecodeError as error:

@@ -31,6 +31,7 @@ from petsc4py import PETSc
 
 from .. import _compat
 from ..fem.problem import FilmProblem
+from ..scene import SceneError
 from ..scene import Solver as SolverSettings
 
 logger = logging.getLogger(__name__)
@@ -60,6 +61,55 @@ def assemble_temperature_derivative(vec: PETSc.Vec, form, bcs) -> None:
     dolfinx.fem.petsc.assemble_vector(vec, form)
     vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
     _compat.set_bc(vec, bcs, None, 0.0)
+
+
+def _apply_options(snes: PETSc.SNES) -> None:
+    snes.setFromOptions()
+    snes.getKSP().setFromOptions()
+    snes.getKSP().getPC().setFromOptions()
+
+
+def _refused(options: dict, error: PETSc.Error) -> SceneError:
+    given = ", ".join(f"{key}={value}" for key, value in options.items()) or "(none given)"
+    return SceneError("--petsc-option", f"PETSc refused the solver options {given} (PETSc error code "
+                      f"{error.ierr}): expected option names and values that PETSc's SNES, KSP and PC accept")
+
+
+def check_petsc_options(options: dict) -> None:
+    """Refuse PETSc options that PETSc cannot apply, before any file is written: they are tried on a small
+    Newton solve of this process's own (what is printed or viewed is left out of the trial)."""
+    if not options:
+        return
+    prefix = "lcfilm_check_"
+    database = PETSc.Options()
+    trial = {key.lstrip("-"): value for key, value in options.items() if "monitor" not in key and "view" not in key}
+    for key, value in trial.items():
+        database[prefix + key] = value
+    snes, A, b, x = PETSc.SNES().create(PETSc.COMM_SELF), None, None, None
+    try:
+        A = PETSc.Mat().createAIJ([2, 2], nnz=1, comm=PETSc.COMM_SELF)
+        for i in range(2):
+            A.setValue(i, i, 2.0)
+        A.assemble()
+        b, x = A.createVecLeft(), A.createVecRight()
+
+        def residual(snes, x, f):  # 2 x - 1 = 0
+            A.mult(x, f)
+            f.shift(-1.0)
+
+        snes.setOptionsPrefix(prefix)
+        snes.setFunction(residual, b)
+        snes.setJacobian(lambda snes, x, J, P: None, A)
+        _apply_options(snes)
+        snes.solve(None, x)
+    except PETSc.Error as error:
+        raise _refused(options, error) from None
+    finally:
+        for obj in (snes, A, b, x):
+            if obj is not None:
+                obj.destroy()
+        for key in trial:
+            database.delValue(prefix + key)
 
 
 @dataclass
@@ -139,10 +189,12 @@ class NewtonSolver:
         snes.setOptionsPrefix(prefix)
         snes.setFunction(self._assemble_residual, self.b)
         snes.setJacobian(self._assemble_jacobian, self.A)
-        snes.setFromOptions()
-        snes.getKSP().setFromOptions()
-        snes.getKSP().getPC().setFromOptions()
         self.snes = snes
+        try:
+            _apply_options(snes)
+        except PETSc.Error as error:
+            self.destroy()
+            raise _refused(extra_options or dict(settings.petsc_options), error) from None
         if self.krylov:
             snes.setMonitor(self._watch_krylov)
         self.update_tolerance = 0.0  # see hold_updates_to

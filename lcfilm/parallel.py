@@ -1,0 +1,58 @@
+"""What every rank must agree on: work done on rank 0 alone whose error must reach the others, and the
+command's exit, which all ranks take together with one code."""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable
+from typing import TypeVar
+
+from mpi4py import MPI
+
+T = TypeVar("T")
+
+# How long a rank that has finished waits for the others before it takes them down: they are then stuck in a
+# collective that the finished rank never joins (an error raised on one rank only).
+EXIT_WAIT_S = 20.0
+
+
+def on_rank_zero(work: Callable[[], T], comm: MPI.Comm = MPI.COMM_WORLD) -> T | None:
+    """Run ``work`` on rank 0; an error it raises is raised on every rank (the others get its value None)."""
+    value, error = None, None
+    if comm.rank == 0:
+        try:
+            value = work()
+        except Exception as caught:  # noqa: BLE001 - handed to every rank below
+            error = caught
+    if comm.size > 1:
+        error = comm.bcast(error, root=0)
+    if error is not None:
+        raise error
+    return value
+
+
+class ExitAgreement:
+    """Made at the command's start (collectively, on a communicator of its own so that it never meets the
+    solver's collectives); ``agree(code, line)`` at its end returns the exit code every rank takes (the
+    largest) and the line rank 0 prints (that of the rank with the largest code). A rank whose peers do not
+    come within ``EXIT_WAIT_S`` prints its own line and aborts them all with its code."""
+
+    def __init__(self, comm: MPI.Comm = MPI.COMM_WORLD):
+        self.comm = comm.Dup() if comm.size > 1 else comm
+
+    def agree(self, code: int, line: str | None, wait: float = EXIT_WAIT_S) -> tuple[int, str | None]:
+        comm = self.comm
+        if comm.size == 1:
+            return code, line
+        request = comm.Ibarrier()
+        deadline = time.monotonic() + wait
+        while not request.Test():
+            if time.monotonic() > deadline:
+                if line:
+                    print(line, flush=True, file=sys.stderr)
+                comm.Abort(code or 3)
+            time.sleep(0.005)
+        codes = comm.allgather((code, line))
+        worst = max(codes, key=lambda item: item[0])
+        return worst[0], worst[1]
