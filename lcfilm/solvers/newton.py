@@ -76,8 +76,9 @@ def _refused(options: dict, error: PETSc.Error) -> SceneError:
 
 
 def check_petsc_options(options: dict) -> None:
-    """Refuse PETSc options that PETSc cannot apply, before any file is written: they are tried on a small
-    Newton solve of this process's own (what is printed or viewed is left out of the trial)."""
+    """Refuse PETSc options that PETSc cannot apply, before any file is written: they are set on a small SNES of
+    this process's own, whose linear solver is then set up on a 2 × 2 matrix (which tries the factorisation
+    package, for one); what is printed or viewed is left out of the trial."""
     if not options:
         return
     prefix = "lcfilm_check_"
@@ -85,29 +86,23 @@ def check_petsc_options(options: dict) -> None:
     trial = {key.lstrip("-"): value for key, value in options.items() if "monitor" not in key and "view" not in key}
     for key, value in trial.items():
         database[prefix + key] = value
-    snes, A, b, x = PETSc.SNES().create(PETSc.COMM_SELF), None, None, None
+    snes, A = PETSc.SNES().create(PETSc.COMM_SELF), None
     try:
         A = PETSc.Mat().createAIJ([2, 2], nnz=1, comm=PETSc.COMM_SELF)
         for i in range(2):
             A.setValue(i, i, 2.0)
         A.assemble()
-        b, x = A.createVecLeft(), A.createVecRight()
-
-        def residual(snes, x, f):  # 2 x - 1 = 0
-            A.mult(x, f)
-            f.shift(-1.0)
-
         snes.setOptionsPrefix(prefix)
-        snes.setFunction(residual, b)
-        snes.setJacobian(lambda snes, x, J, P: None, A)
         _apply_options(snes)
-        snes.solve(None, x)
+        ksp = snes.getKSP()
+        ksp.setOperators(A, A)
+        ksp.setUp()
     except PETSc.Error as error:
         raise _refused(options, error) from None
     finally:
-        for obj in (snes, A, b, x):
-            if obj is not None:
-                obj.destroy()
+        snes.destroy()
+        if A is not None:
+            A.destroy()
         for key in trial:
             database.delValue(prefix + key)
 
