@@ -8,6 +8,7 @@ traceback on the terminal unless ``--debug``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import logging
 import sys
@@ -366,7 +367,8 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     code, line, trace = EXIT_DONE, None, None
     try:
-        with stop_on_signals():
+        # A run stops at its next converged step on SIGTERM or Ctrl-C; the other commands stop at once.
+        with stop_on_signals() if args.command == "run" else contextlib.nullcontext():
             code = args.func(args)
     except (SceneError, CheckpointError) as error:
         code, line, trace = EXIT_BAD_INPUT, f"lcfilm: {_kind(error)}: {error}", traceback.format_exc()
