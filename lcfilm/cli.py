@@ -69,6 +69,8 @@ def cmd_run(args) -> int:
     elif args.scene is None:
         raise SceneError("scene", "expected a scene file (or --resume DIR)")
     scene = _load(args.scene, args.fidelity)
+    if args.pictures and not scene.output.pictures:
+        scene = replace(scene, output=replace(scene.output, pictures=("last",)))
     options = _petsc_options(args.petsc_option)
     check_petsc_options(options)
     if resume:
@@ -85,8 +87,6 @@ def cmd_run(args) -> int:
         on_rank_zero(lambda: directory.check_out(out, scene_fingerprint(scene), scene.name, args.overwrite,
                                                   args.scene))
     args.log_directory = out
-    if args.pictures and not scene.output.pictures:
-        scene = replace(scene, output=replace(scene.output, pictures=("last",)))
     record = {"scene": str(Path(args.scene).resolve()), "fidelity": args.fidelity, "name": scene.name,
               "fingerprint": scene_fingerprint(scene), "petsc_options": args.petsc_option or [],
               "pictures": args.pictures}

@@ -100,7 +100,7 @@ def test_bad_petsc_options_are_refused_before_the_results_are_touched(ranks, sce
     out = tmp_path / "results"
     assert cli("run", str(scene), "--out", str(out), ranks=ranks).returncode == 0
     made = (out / "run.json").read_text()
-    for option in ("snes_type=nonsense", "pc_factor_mat_solver_type=nowhere", "ksp_rtol=abc"):
+    for option in ("snes_type=nonsense", "pc_type=nonsense", "pc_factor_mat_solver_type=nowhere"):
         fails(cli("run", str(scene), "--out", str(out), "--petsc-option", option, ranks=ranks), 2,
               "--petsc-option", option)
         assert (out / "run.json").read_text() == made  # the earlier run can still be resumed or read
@@ -304,3 +304,15 @@ def test_the_python_entry_point_keeps_its_exit_code():
     result = subprocess.run([sys.executable, "-m", "lcfilm.cli", "check", str(ROOT / "missing.toml")],
                             capture_output=True, text=True, timeout=TIMEOUT)
     fails(result, 2, "cannot read scene file")
+
+
+def test_a_folder_lcfilm_did_not_write_keeps_its_files(scene, tmp_path):
+    out = tmp_path / "mine"
+    (out / "plots").mkdir(parents=True)
+    (out / "plots" / "figure.pdf").write_text("mine")
+    assert cli("run", str(scene), "--out", str(out), "--pictures").returncode == 0
+    assert (out / "plots" / "figure.pdf").read_text() == "mine"  # only a directory lcfilm wrote is cleared
+    again = cli("run", str(scene), "--out", str(out), "--pictures")  # the same scene, the same override
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert list((out / "pictures").glob("*.png"))
+    assert (out / "plots" / "figure.pdf").read_text() == "mine"  # clearing a run takes only what lcfilm wrote

@@ -75,19 +75,24 @@ class PointEvaluator:
 
 
 def _boxed_cells(mesh, points: np.ndarray, owned: int) -> np.ndarray:
-    """For each point, the owned cell whose bounding box (widened by 1e-6 of the mesh's size) holds it, the one
-    with the nearest midpoint where several do; -1 where none does. Its rank's size: owned cells only."""
+    """For each point, an owned cell that holds it to 1e-6 of its own size (its vertices' convex hull, in
+    barycentric terms: the mesh's cells have straight edges), the one with the nearest midpoint where several
+    do; -1 where none does. Candidates are the cells whose box, widened by 1e-6 of the mesh's size, holds it."""
+    from scipy.spatial import Delaunay
+
     x = mesh.geometry.x
     nodes = x[_compat.geometry_dofmap(mesh)[:owned]]  # (cells, nodes per cell, 3)
-    size = mesh.comm.allreduce(float(np.ptp(x, axis=0).max()) if len(x) else 0.0, op=MPI.MAX)
-    pad = 1e-6 * size
+    extent = mesh.comm.allreduce(np.ptp(x, axis=0) if len(x) else np.zeros(3), op=MPI.MAX)
+    axes = np.flatnonzero(extent > 0)  # a section's mesh has no third coordinate
+    pad = 1e-6 * float(extent.max())
     low, high = nodes.min(axis=1) - pad, nodes.max(axis=1) + pad
     middle = nodes.mean(axis=1)
     chosen = np.full(len(points), -1, dtype=np.int32)
     for k, point in enumerate(points):
-        inside = np.flatnonzero(np.all((low <= point) & (point <= high), axis=1))
-        if len(inside):
-            chosen[k] = inside[np.argmin(np.linalg.norm(middle[inside] - point, axis=1))]
+        boxed = np.flatnonzero(np.all((low <= point) & (point <= high), axis=1))
+        inside = [c for c in boxed if Delaunay(nodes[c][:, axes]).find_simplex(point[axes], tol=1e-6) >= 0]
+        if inside:
+            chosen[k] = inside[int(np.argmin(np.linalg.norm(middle[inside] - point, axis=1)))]
     return chosen
 
 

@@ -93,8 +93,13 @@ def read(directory: Path, comm: MPI.Comm, scene) -> tuple[dict, list[dict]]:
     folder = Path(directory) / "checkpoint"
     try:
         meta = json.loads((folder / "checkpoint.json").read_text())
+        missing = [key for key in ("index", "ranks", "time", "time_step", "scene", "steps") if key not in meta]
     except FileNotFoundError:
         raise CheckpointError(f"{directory}: no checkpoint to resume (checkpoint/checkpoint.json is missing)") from None
+    except (OSError, UnicodeDecodeError, ValueError, TypeError) as error:
+        raise CheckpointError(f"{directory}: checkpoint/checkpoint.json cannot be read ({error})") from None
+    if missing:
+        raise CheckpointError(f"{directory}: checkpoint/checkpoint.json lacks {', '.join(missing)}")
     if meta["ranks"] != comm.size:
         raise CheckpointError(f"{directory}: the checkpoint was written on {meta['ranks']} rank(s); resume it on "
                               f"as many (mpirun -n {meta['ranks']}), not {comm.size}")
@@ -105,7 +110,11 @@ def read(directory: Path, comm: MPI.Comm, scene) -> tuple[dict, list[dict]]:
         raise CheckpointError(f"{directory}: its last checkpoint is at t = {meta['time']:.6g} s, not before "
                               f"dynamics.end_time = {scene.dynamics.end_time:.6g} s: set a later end_time to "
                               "extend the run")
-    with np.load(folder / f"state-{meta['index']:06d}-rank{comm.rank}.npz") as data:
+    arrays = folder / f"state-{meta['index']:06d}-rank{comm.rank}.npz"
+    lost = comm.allgather(not arrays.exists())  # every rank refuses when one lacks its part
+    if any(lost):
+        raise CheckpointError(f"{directory}: the checkpoint's arrays of rank {lost.index(True)} are missing")
+    with np.load(arrays) as data:
         state = {k: data[k].copy() for k in ARRAYS + OPTIONAL if k in data}
     state["time"], state["step"] = meta["time"], meta["time_step"]
     state["largest_step_error"] = meta["largest_step_error"]

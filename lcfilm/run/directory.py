@@ -12,10 +12,13 @@ from pathlib import Path
 from ..scene import SceneError
 
 RUN_FILE = "run.json"  # how a results directory was made: what --resume needs to make it again
-# What a run writes into its directory (and a new run of the same scene, or --overwrite, clears).
-ENTRIES = ("summary.json", "history.csv", "centerline.csv", "film.pvd", "frames", "pictures", "plots", "checkpoint",
-           RUN_FILE, "lcfilm-error.log")
-ENTRY_PATTERNS = ("film_p2*.pvd", "film_p2*", ".summary-*.json")
+# What a run writes into its directory (and a new run of the same scene, or --overwrite, clears): files, and
+# folders with the patterns of what lcfilm writes into them (a folder is removed once nothing else is left).
+ENTRIES = ("summary.json", "history.csv", "centerline.csv", "film.pvd", RUN_FILE)
+ENTRY_PATTERNS = ("film_p2*.pvd", ".summary-*.json", "lcfilm-error*.log")
+FOLDERS = {"frames": ("film_*.vtu",), "pictures": ("*.png", "*.gif", "*.mp4"), "plots": ("*.png",),
+           "checkpoint": ("state-*.npz", "checkpoint.json", ".summary-*.json")}
+FOLDER_PATTERNS = ("film_p2*",)  # dolfinx's VTK series folders: all of them lcfilm's
 
 
 def read_json(path: Path, key: str) -> dict:
@@ -79,13 +82,21 @@ def check_out(out: Path, fingerprint: str, name: str, overwrite: bool, scene_fil
 
 
 def clear(out: Path) -> None:
-    """Remove a previous run's entries (lcfilm's own files only) before a new run writes there."""
-    doomed = [out / name for name in ENTRIES] + [p for pattern in ENTRY_PATTERNS for p in out.glob(pattern)]
-    for path in doomed:
-        if path.is_dir() and not path.is_symlink():
-            shutil.rmtree(path, ignore_errors=True)
-        elif path.exists() or path.is_symlink():
+    """Remove a previous run's entries (what lcfilm writes, nothing else) before a new run writes there."""
+    for path in [out / name for name in ENTRIES] + [p for pattern in ENTRY_PATTERNS for p in out.glob(pattern)]:
+        if path.is_file() or path.is_symlink():
             path.unlink()
+    for name, patterns in FOLDERS.items():
+        folder = out / name
+        if folder.is_dir() and not folder.is_symlink():
+            for path in [p for pattern in patterns for p in folder.glob(pattern)]:
+                if path.is_file():
+                    path.unlink()
+            if not any(folder.iterdir()):
+                folder.rmdir()
+    for folder in [p for pattern in FOLDER_PATTERNS for p in out.glob(pattern)]:
+        if folder.is_dir() and not folder.is_symlink():
+            shutil.rmtree(folder, ignore_errors=True)
 
 
 def prepare(out: Path, record: dict | None) -> None:
@@ -94,7 +105,7 @@ def prepare(out: Path, record: dict | None) -> None:
     from .output import write_json_atomic
 
     try:
-        if out.is_dir():
+        if out.is_dir() and held_run(out) is not None:  # only a directory lcfilm wrote is cleared
             clear(out)
         out.mkdir(parents=True, exist_ok=True)
         if record is not None:

@@ -40,6 +40,8 @@ class RunState:
     observers: list = field(default_factory=list)
     centerline: Centerline | None = None  # the film's centerline probe (post.metrics)
     surface: Any = None  # its mid-surface probe, for the final shape fit (None on the section)
+    monitor: Any = None  # a solvers.stability.StabilityMonitor, or None
+    restart: tuple | None = None  # a resumed run's checkpoint: (state, step records)
 
     @property
     def index(self) -> int:

@@ -50,27 +50,20 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     tick = time.perf_counter()
     if resume and (scene.dynamics is None or out is None):
         raise CheckpointError("only a dynamic run with a results directory has checkpoints to resume from")
-    disc = fidelity.resolve(scene)
-    problem = FilmProblem(scene, build_mesh(mesh_spec(scene, disc), comm), disc)
-    solver = NewtonSolver(problem, scene.solver, force_scaled(problem, petsc_options))
-    restart = checkpoint.read(Path(out), comm, scene) if resume else None
-    monitor = StabilityMonitor(problem, solver) if stability_checked(scene, disc) else None  # destroyed below
-    result = Result(scene=scene, status="running", message="", dofs=problem.num_dofs(), wall_time_s=0.0, steps=[],
-                    discretisation=disc.describe(), problem=problem, warnings=scene_warnings(scene))
-    run = RunState(problem, solver, make_stepper(problem, solver, monitor), result, tick,
-                   earlier=(restart[0]["wall_time_s"] or 0.0) if restart else 0.0)
-    run.observers = standard_observers(run, out, monitor, keep_shapes, restart, run_record) + list(observers)
+    run = start(scene, out, comm, petsc_options, keep_shapes, resume, run_record, tick)
+    run.observers += list(observers)
     run.observers.append(StopObserver(next((o for o in run.observers if isinstance(o, CheckpointObserver)), None)))
-    logger.info("%s: %d DOFs on %d rank(s), %s", scene.name, result.dofs, comm.size, disc.describe())
+    problem, solver, result, monitor = run.problem, run.solver, run.result, run.monitor
+    logger.info("%s: %d DOFs on %d rank(s), %s", scene.name, result.dofs, comm.size, result.discretisation)
     for warning in result.warnings:
         logger.warning("warning: %s", warning)
     try:
-        if restart is None:
+        if run.restart is None:
             if scene.dynamics is not None:
                 run.stepper.initial_acceleration()  # loads on from the first instant; the film starts at rest
             run.step(None)  # the flat reference state, step 0
         else:
-            resume_from(run, restart)
+            resumed_from(run)
         if monitor is not None:
             monitor.start()
         outcome = run.stepper.run(run.step)
@@ -94,9 +87,37 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
             if monitor is not None:
                 monitor.destroy()
             solver.destroy()
-    if out is not None and scene.output.pictures and scene.output.vtk:
+    if out is not None and scene.output.pictures and scene.output.vtk and result.status != "interrupted":
         pictures(Path(out), scene, comm)
     return result
+
+
+def start(scene: Scene, out, comm: MPI.Comm, petsc_options, keep_shapes: bool, resume: bool, run_record,
+          tick: float) -> RunState:
+    """The run's problem, solver, stepper and built-in observers. A resumed run's state is restored before the
+    results writer opens the directory, so a checkpoint that does not fit changes no file; what was made is
+    destroyed when a step of this fails (a marker outside the film, say)."""
+    disc = fidelity.resolve(scene)
+    problem = FilmProblem(scene, build_mesh(mesh_spec(scene, disc), comm), disc)
+    solver = NewtonSolver(problem, scene.solver, force_scaled(problem, petsc_options))
+    monitor = None
+    try:
+        restart = checkpoint.read(Path(out), comm, scene) if resume else None
+        monitor = StabilityMonitor(problem, solver) if stability_checked(scene, disc) else None
+        result = Result(scene=scene, status="running", message="", dofs=problem.num_dofs(), wall_time_s=0.0,
+                        steps=[], discretisation=disc.describe(), problem=problem, warnings=scene_warnings(scene))
+        run = RunState(problem, solver, make_stepper(problem, solver, monitor), result, tick,
+                       earlier=(restart[0]["wall_time_s"] or 0.0) if restart else 0.0)
+        run.monitor, run.restart = monitor, restart
+        if restart is not None:
+            run.stepper.restore(restart[0])
+        run.observers = standard_observers(run, out, monitor, keep_shapes, restart, run_record)
+        return run
+    except BaseException:
+        if monitor is not None:
+            monitor.destroy()
+        solver.destroy()
+        raise
 
 
 def standard_observers(run: RunState, out, monitor, keep_shapes: bool, restart, run_record: dict | None = None) -> list:
@@ -126,10 +147,9 @@ def standard_observers(run: RunState, out, monitor, keep_shapes: bool, restart, 
     return observers
 
 
-def resume_from(run: RunState, restart: tuple[dict, list[dict]]) -> None:
-    """Restore a dynamic run's last checkpoint: its state and its step records so far."""
-    state, steps = restart
-    run.stepper.restore(state)
+def resumed_from(run: RunState) -> None:
+    """A resumed run's step records so far, and where it goes on from (its state is restored in ``start``)."""
+    state, steps = run.restart
     run.result.steps = steps
     run.result.resumed = {"step": len(steps) - 1, "time": run.stepper.time, "wall_time_s": state["wall_time_s"]}
     run.result.shape = run.centerline.shape(run.problem.u)

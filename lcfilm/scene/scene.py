@@ -285,7 +285,8 @@ class Scene:
         for material in materials:
             reference = material.reference_temperature
             celsius = reference - 273.15
-            if reference - high > 150.0 and low - 50.0 <= celsius <= high + 50.0:
+            # 150 K above every temperature of the programme, and its start once 273.15 is taken off.
+            if reference - high > 150.0 and abs(celsius - self.temperature.start) <= 30.0:
                 raise SceneError(f"{material.path}.reference_temperature", f"{reference:g} reads as kelvin "
                                  f"({celsius:.6g} °C) beside the temperature programme's {low:g} to {high:g} °C: "
                                  f"lcfilm's temperatures are all °C; expected {celsius:.6g}")

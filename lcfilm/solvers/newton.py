@@ -20,6 +20,7 @@ Any PETSc option can be passed on (scene ``[solver.petsc_options]`` or
 
 from __future__ import annotations
 
+import itertools
 import logging
 import time
 from dataclasses import dataclass
@@ -63,6 +64,9 @@ def assemble_temperature_derivative(vec: PETSc.Vec, form, bcs) -> None:
     _compat.set_bc(vec, bcs, None, 0.0)
 
 
+_PREFIXES = itertools.count()
+
+
 def _apply_options(snes: PETSc.SNES) -> None:
     snes.setFromOptions()
     snes.getKSP().setFromOptions()
@@ -83,7 +87,10 @@ def check_petsc_options(options: dict) -> None:
         return
     prefix = "lcfilm_check_"
     database = PETSc.Options()
-    trial = {key.lstrip("-"): value for key, value in options.items() if "monitor" not in key and "view" not in key}
+    # On lcfilm's own defaults (a direct solve), as the real solver would be.
+    trial = {"ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": direct_solver_package()}
+    trial.update({key.lstrip("-"): value for key, value in options.items()
+                  if "monitor" not in key and "view" not in key})
     for key, value in trial.items():
         database[prefix + key] = value
     snes, A = PETSc.SNES().create(PETSc.COMM_SELF), None
@@ -144,7 +151,7 @@ class NewtonSolver:
         self.timings = {"residual": 0.0, "jacobian": 0.0, "newton": 0.0}
         self.counts = {"jacobians": 0, "krylov_iterations": 0}
 
-        prefix = f"lcfilm_{id(self)}_"
+        prefix = f"lcfilm_{next(_PREFIXES)}_"  # never reused in a process (an id() can be, with stale options)
         options = PETSc.Options()
         defaults = {
             "snes_type": "newtonls",

@@ -134,11 +134,13 @@ class TimeStepper:
 
     def restore(self, state: dict) -> None:
         i = self.inertia
-        for function, key in ((self.problem.u, "u"), (i.v_n, "v"), (i.a_n, "a")):
-            if len(state[key]) != len(function.x.array):
-                raise CheckpointError(f"the checkpoint's {key} has {len(state[key])} values on rank "
-                                      f"{self.problem.comm.rank}, the model {len(function.x.array)}: another mesh "
-                                      "or partition (fidelity, model or ranks changed)")
+        pairs = ((self.problem.u, "u"), (i.v_n, "v"), (i.a_n, "a"))
+        local = [key for function, key in pairs if len(state[key]) != len(function.x.array)]
+        mismatched = [key for keys in self.problem.comm.allgather(local) for key in keys]  # every rank raises
+        if mismatched:
+            raise CheckpointError(f"the checkpoint's {mismatched[0]} does not fit this model on every rank: another "
+                                  "mesh or partition (fidelity, model or ranks changed)")
+        for function, key in pairs:
             function.x.array[:] = state[key]
             function.x.scatter_forward()
         i.u_n.x.array[:] = self.problem.u.x.array
@@ -147,7 +149,8 @@ class TimeStepper:
         self.largest_error = float(state["largest_step_error"])
         if self.problem.thermal.heat is not None:
             heat = state.get("heat")
-            if heat is None or len(heat) != len(self.problem.thermal.heat.values):
+            unfit = heat is None or len(heat) != len(self.problem.thermal.heat.values)
+            if any(self.problem.comm.allgather(unfit)):  # every rank raises
                 raise CheckpointError("the checkpoint holds no lagging temperatures (heat exchange, hot-plate "
                                       "lag) for this model's cells")
             self.problem.thermal.heat.values = np.asarray(heat, dtype=float).copy()
