@@ -82,7 +82,8 @@ def _boxed_cells(mesh, points: np.ndarray, owned: int) -> np.ndarray:
 
     x = mesh.geometry.x
     nodes = x[_compat.geometry_dofmap(mesh)[:owned]]  # (cells, nodes per cell, 3)
-    extent = mesh.comm.allreduce(np.ptp(x, axis=0) if len(x) else np.zeros(3), op=MPI.MAX)
+    # (allgather, not allreduce with MAX: mpi4py's object MAX compares arrays as a whole)
+    extent = np.max(mesh.comm.allgather(np.ptp(x, axis=0) if len(x) else np.zeros(3)), axis=0)
     axes = np.flatnonzero(extent > 0)  # a section's mesh has no third coordinate
     pad = 1e-6 * float(extent.max())
     low, high = nodes.min(axis=1) - pad, nodes.max(axis=1) + pad
