@@ -316,7 +316,7 @@ size = 0.5
     t = np.linspace(0.0, 50.0, 2000, endpoint=False)
     outline = [(s, -2.5) if s < 20 else (20.0, s - 22.5) if s < 25 else (45.0 - s, 2.5) if s < 45 else
                (0.0, 47.5 - s) for s in t]
-    vertices = ", ".join(f"[{x!r}, {y!r}]" for x, y in outline)
+    vertices = ", ".join(f"[{float(x)!r}, {float(y)!r}]" for x, y in outline)  # numpy 2 reprs are not TOML
     polygon = write_scene(small_bilayer("polygon").replace('shape = "rectangle"', 'shape = "polygon"')
                           .replace("length = 10.0\nwidth = 2.0\n", f"vertices = [{vertices}]\n")
                           .replace("thickness = { kind = \"linear\", start = 0.05, end = 0.03, from = [0, 0], "
