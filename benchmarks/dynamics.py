@@ -48,7 +48,8 @@ def _scene(case: str, fidelity: str, end_time: float | None, newton: str = "auto
             temperature = Temperature(kind="heat-exchange", plate=72.0, air=25.0, initial=62.0)
         else:  # the rule with a lag of 7 ms
             temperature = replace(scene.temperature, lag=7e-3)
-        scene = replace(scene, temperature=temperature)
+        # The 3D film, as this benchmark has always measured it (the demo's scene file now names the section).
+        scene = replace(scene, temperature=temperature, model=replace(scene.model, kind="3d"))
         end_time = end_time or 0.25
     if case == "triangle":
         scene = Scene.from_toml(ROOT / "demos" / "motion" / "triangle_on_plate.toml")

@@ -49,6 +49,10 @@
 # core a case takes 5–30 min, the square and the parallelogram the longest;
 # docs/notes/hot_plate.md has each case's cost and outcome). `LCFILM_HOT_PLATE_CASES`
 # picks cases by name (comma-separated, e.g. `triangle_heat-exchange`).
+# The shapes symmetric about the x axis (triangle, square, rectangle) run as
+# the x–z section weighted by their width w(x), minutes where the 3D film
+# takes hours; `LCFILM_HOT_PLATE_MODEL=3d` runs them in 3D. The parallelogram
+# has no such axis and is always 3D.
 # `LCFILM_FAST=1` runs the triangle with the heat exchange alone, for 3 ms
 # (the test suite does).
 
@@ -69,6 +73,7 @@ import lcfilm.post.pictures  # noqa: E402
 from lcfilm.scene import Temperature  # noqa: E402
 
 FAST = os.environ.get("LCFILM_FAST", "") not in ("", "0")
+MODEL = os.environ.get("LCFILM_HOT_PLATE_MODEL", "section")  # or "3d": the whole film, 10× the DOFs
 END = 3e-3 if FAST else float(os.environ.get("LCFILM_HOT_PLATE_END", "0.25"))
 HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path("demos").resolve()
 output = Path("output")
@@ -100,6 +105,9 @@ def scene_for(shape: str, model: str = "hot-plate", control: str = "") -> lcfilm
                     geometry=replace(triangle.geometry, vertices=vertices),
                     output=replace(triangle.output, markers=vertices, every=5),
                     dynamics=replace(triangle.dynamics, end_time=END))
+    # The parallelogram has no mirror axis along x: the section cannot hold it (lcfilm check says why).
+    kind = "3d" if shape == "parallelogram" else MODEL
+    scene = replace(scene, model=replace(scene.model, kind=kind))
     if model == "heat-exchange":
         scene = replace(scene, temperature=HEAT_EXCHANGE)
     if control == "lag 7 ms":

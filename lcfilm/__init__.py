@@ -24,4 +24,11 @@ def solve(scene, out=None, **kwargs):
     return _solve(scene, out=out, **kwargs)
 
 
-__all__ = ["Scene", "SceneError", "solve", "configure_logging", "__version__"]
+def sweep(scene_path, vary, **kwargs):
+    """Run a scene file over the Cartesian product of ``vary``'s values (see :func:`lcfilm.run.sweep.sweep`)."""
+    from .run.sweep import sweep as _sweep
+
+    return _sweep(scene_path, vary, **kwargs)
+
+
+__all__ = ["Scene", "SceneError", "solve", "sweep", "configure_logging", "__version__"]

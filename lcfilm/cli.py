@@ -1,4 +1,4 @@
-"""The ``lcfilm`` command: run, check, validate, render, plot, classify.
+"""The ``lcfilm`` command: run, check, sweep, validate, render, plot, classify.
 
 Exit codes (``main``): 0 done, 1 a solve or validation that failed or was stopped, 2 bad input, 3 an
 internal error (its traceback in a log). Every rank exits with the same code; only rank 0 prints; no
@@ -40,11 +40,50 @@ def _petsc_options(pairs: list[str]) -> dict:
     return options
 
 
-def _load(path: str, fidelity: str | None) -> Scene:
-    scene = Scene.from_toml(path)
+def _load(path: str, fidelity: str | None, overrides: list | None = None) -> Scene:
+    scene = Scene.from_toml(path, overrides=overrides)
     if fidelity is not None:
         scene = replace(scene, model=replace(scene.model, fidelity=fidelity))
     return scene
+
+
+def _overrides(texts: list[str] | None, option: str = "--set") -> list[tuple[str, object]]:
+    """``--set KEY=VALUE`` options as (key, value) pairs; a malformed one is bad input naming ``option``."""
+    from .scene.overrides import parse_assignment
+
+    return [parse_assignment(text, option) for text in texts or []]
+
+
+def _run_scene(args, overrides: list) -> Scene:
+    """The scene ``lcfilm run`` solves: the file, its overrides, ``--fidelity``, ``--pictures``."""
+    scene = _load(args.scene, args.fidelity, overrides)
+    if args.pictures and not scene.output.pictures:
+        scene = replace(scene, output=replace(scene.output, pictures=("last",)))
+    return scene
+
+
+def _refuse_scene_changes(out: Path, made: dict, args, recorded: list, given: list) -> None:
+    """``--resume DIR --set ...`` goes on with the scene DIR holds: a ``--set`` may extend the run
+    (``dynamics.end_time``) but change nothing else. A run whose scene file changed since is left to the
+    checkpoint's own check."""
+    from .run.checkpoint import scene_fingerprint
+
+    held = made.get("fingerprint")
+    if not held or scene_fingerprint(_run_scene(args, recorded)) != held:
+        return
+    if scene_fingerprint(_run_scene(args, recorded + given)) == held:
+        return
+
+    def changes(pair) -> bool:
+        try:
+            return scene_fingerprint(_run_scene(args, recorded + [pair])) != held
+        except SceneError:
+            return True
+
+    culprits = [text for text, pair in zip(args.set, given) if changes(pair)] or args.set
+    raise SceneError("--set", f"{', '.join(culprits)} changes the scene of the run in {out}: --resume goes on with "
+                     "the same scene, and only dynamics.end_time may change (a later one extends the run); run other "
+                     "settings into another --out")
 
 
 def cmd_run(args) -> int:
@@ -55,6 +94,8 @@ def cmd_run(args) -> int:
     from .solvers.newton import check_petsc_options
 
     resume = args.resume is not None
+    given = _overrides(args.set)  # a malformed --set is refused before any file is read
+    recorded: list[str] = []
     if resume:
         out = Path(args.resume)
         made = directory.read_json(out / directory.RUN_FILE, "--resume")
@@ -66,17 +107,21 @@ def cmd_run(args) -> int:
             raise SceneError("--resume", f"{out} was made from {made['scene']}, not {args.scene}")
         args.scene, args.fidelity, args.petsc_option = made["scene"], made["fidelity"], made["petsc_options"]
         args.pictures = made["pictures"]
+        recorded = made.get("overrides") or []  # applied again, then the new --set after them
+        if not isinstance(recorded, list) or not all(isinstance(text, str) for text in recorded):
+            raise SceneError("--resume", f"{out / directory.RUN_FILE}: overrides is not a list of KEY=VALUE strings")
     elif args.scene is None:
         raise SceneError("scene", "expected a scene file (or --resume DIR)")
-    scene = _load(args.scene, args.fidelity)
-    if args.pictures and not scene.output.pictures:
-        scene = replace(scene, output=replace(scene.output, pictures=("last",)))
+    earlier = _overrides(recorded, "--resume")
+    scene = _run_scene(args, earlier + given)
     options = _petsc_options(args.petsc_option)
     check_petsc_options(options)
     if resume:
         if scene.dynamics is None:
             raise SceneError("--resume", f"{out} holds a quasi-static run, which keeps no checkpoints: run it again "
                              "(it starts from the flat film)")
+        if given:
+            _refuse_scene_changes(out, made, args, earlier, given)
         done = _finished_at(out, scene)
         if done is not None:
             say(f"{scene.name}: nothing left to do: {out} completed at t = {done:.6g} s = dynamics.end_time "
@@ -87,10 +132,14 @@ def cmd_run(args) -> int:
         on_rank_zero(lambda: directory.check_out(out, scene_fingerprint(scene), scene.name, args.overwrite,
                                                   args.scene))
     args.log_directory = out
-    record = {"scene": str(Path(args.scene).resolve()), "fidelity": args.fidelity, "name": scene.name,
-              "fingerprint": scene_fingerprint(scene), "petsc_options": args.petsc_option or [],
-              "pictures": args.pictures}
-    result = solve(scene, out=out, petsc_options=options, resume=resume, run_record=None if resume else record)
+    overrides = list(recorded) + list(args.set or [])  # in order: a later one wins
+    if resume:  # the record of the run it goes on with, its overrides now with the new --set
+        record = {**made, "overrides": overrides}
+    else:
+        record = {"scene": str(Path(args.scene).resolve()), "fidelity": args.fidelity, "name": scene.name,
+                  "fingerprint": scene_fingerprint(scene), "petsc_options": args.petsc_option or [],
+                  "pictures": args.pictures, "overrides": overrides}
+    result = solve(scene, out=out, petsc_options=options, resume=resume, run_record=record)
     final = result.final or {}
     say(f"{scene.name}: {result.status}: {result.message}")
     at = f"t = {final.get('time', 0.0):.6g} s, " if scene.dynamics is not None else ""
@@ -160,21 +209,22 @@ def cmd_plot(args) -> int:
 
 
 def cmd_classify(args) -> int:
-    """The motion of a dynamic run on a plate, from the steps its summary.json holds: a finished run's (what
-    its summary says), or one still running, stopped or killed, as far as it got (no final state then). The
+    """The motion of a dynamic run on a plate, from its recorded steps (``post.records``): a finished run's
+    (what its summary says), or one still running, stopped or killed, as far as it got (no final state then). The
     thresholds come from the scene file run.json names, read as it is now (a warning if it changed); a
     directory that ``lcfilm.solve(scene, out=DIR)`` wrote has no run.json, and its summary's
     ``motion_inputs`` (the thresholds the run was classified with) serve instead."""
     from .post.motion import classify_steps, describe_motion
+    from .post.records import read_steps
     from .run.directory import RUN_FILE, read_json
 
     results = _results(args.results)
     summary = read_json(results / "summary.json", "results")
-    steps = summary.get("steps") or []
+    steps = read_steps(results, summary)
     finished = summary.get("status") == "completed"
     if (results / RUN_FILE).exists():
         made = read_json(results / RUN_FILE, "results")
-        scene = _load(made["scene"], made["fidelity"])
+        scene = _load(made["scene"], made["fidelity"], made.get("overrides"))
         from .run.checkpoint import recorded_fingerprint, scene_fingerprint
 
         recorded = recorded_fingerprint(results)  # the run's scene, as its checkpoint holds it
@@ -196,7 +246,7 @@ def cmd_classify(args) -> int:
     speed = motion["forward_tip_speed_mm_s"]
     status = summary.get("status")
     if status == "running":
-        status = "still running, or killed"  # the summary written at every step, not yet the run's last word
+        status = "still running, or killed"  # the summary of its start or a checkpoint, not the run's last word
     say(f"{summary.get('name', results.name)} ({status}, t = {steps[-1]['time']:.4g} s, "
         f"{len(steps) - 1} steps): {motion['classification']} ({motion['reason']})")
     say(f"  {motion['cycles']} cycle(s); lift {motion['lift_max_mm']:.3g} mm; forward tip speed "
@@ -231,8 +281,10 @@ def cmd_check(args) -> int:
     from .plan.checks import scene_warnings
     from .plan.models import choose
 
-    scene = _load(args.scene, args.fidelity)
+    scene = _load(args.scene, args.fidelity, _overrides(args.set))
     disc = fidelity.resolve(scene)
+    if args.set:
+        say(f"overrides: {', '.join(args.set)}")
     say(describe(scene))
     say(f"model: {disc.model} ({disc.model_reason})")
     for check in choose(scene).checks:
@@ -263,6 +315,49 @@ def cmd_validate(args) -> int:
             raise SceneError("--case", f"unknown case {name!r}; expected one of: {', '.join(known)}")
     ok = run_validation(fidelity=args.fidelity or "balanced", wanted=args.case, printer=say)
     return 0 if ok else 1
+
+
+def cmd_sweep(args) -> int:
+    """A scene over the Cartesian product of ``--vary`` values, each run a serial ``lcfilm run`` process; exit
+    0 when every run completed, 1 when one did not, 2 on bad input (before any run)."""
+    from .run import sweep as sweeps
+
+    if MPI.COMM_WORLD.size > 1:
+        raise SceneError("--jobs", "lcfilm sweep starts its runs as processes of its own (--jobs at once): start "
+                         "it without mpirun")
+    existing = args.resume or args.collect
+    if args.resume and args.collect:
+        raise SceneError("--collect", "expected --resume DIR or --collect DIR, not both")
+    if existing:
+        flag = "--resume" if args.resume else "--collect"
+        extra = [name for name, value in (("a scene", args.scene), ("--vary", args.vary), ("--set", args.set),
+                                          ("--fidelity", args.fidelity), ("--out", args.out),
+                                          ("--jobs-file", args.jobs_file)) if value]
+        if extra:
+            raise SceneError(flag, f"{flag} DIR takes the sweep from DIR/{sweeps.SWEEP_FILE}: expected no "
+                             f"{', '.join(extra)}")
+        plan = sweeps.load_plan(existing, flag)
+        if args.collect:
+            rows = sweeps.collect(plan, printer=say)
+            return 0 if all(r["status"] == "completed" for r in rows) else 1
+        rows = sweeps.run_plan(plan, jobs=args.jobs, resume=True, printer=say)
+    else:
+        if args.scene is None:
+            raise SceneError("scene", "expected a scene file (or --resume DIR, --collect DIR)")
+        if not args.vary:
+            raise SceneError("--vary", "expected at least one --vary KEY=V1,V2,...")
+        if not args.out:
+            raise SceneError("--out", "expected the sweep's directory (--out DIR)")
+        vary = [sweeps.parse_vary(text) for text in args.vary]
+        plan = sweeps.make_plan(args.scene, vary, _overrides(args.set), args.fidelity, args.out)
+        if args.jobs_file:
+            path = sweeps.write_jobs(plan, args.jobs_file)
+            say(f"{len(plan.rows)} command(s) in {path}, one per row; then `lcfilm sweep --collect {plan.out}`")
+            return 0
+        rows = sweeps.run_plan(plan, jobs=args.jobs, printer=say)
+    say(f"  {sum(r['status'] == 'completed' for r in rows)} of {len(rows)} run(s) completed; "
+        f"{Path(plan.out) / sweeps.CSV_FILE}")
+    return 0 if all(r["status"] == "completed" for r in rows) else 1
 
 
 def _global_flags(parser: argparse.ArgumentParser, default) -> None:
@@ -308,6 +403,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="replace the results of another scene that --out holds (and its checkpoints)")
     run.add_argument("--resume", metavar="DIR",
                      help="continue the dynamic run in DIR from its last checkpoint (same ranks, same scene)")
+    run.add_argument("--set", action="append", metavar="KEY=VALUE",
+                     help="override a scene key, e.g. temperature.plate=80 (a TOML value; repeatable; with "
+                     "--resume: added to the run's own, e.g. a later dynamics.end_time)")
     run.set_defaults(func=cmd_run)
 
     render = command("render", "pictures of a finished run's deformed film (pyvista, off-screen)")
@@ -334,7 +432,25 @@ def build_parser() -> argparse.ArgumentParser:
     check = command("check", "validate a scene; print it resolved and the model size")
     check.add_argument("scene")
     check.add_argument("--fidelity", choices=FIDELITIES, default=argparse.SUPPRESS, help="override [model] fidelity")
+    check.add_argument("--set", action="append", metavar="KEY=VALUE",
+                       help="override a scene key, e.g. temperature.plate=80 (a TOML value; repeatable)")
     check.set_defaults(func=cmd_check)
+
+    sweep = command("sweep", "run a scene over every combination of --vary values, in parallel processes")
+    sweep.add_argument("scene", nargs="?", help="scene file (TOML)")
+    sweep.add_argument("--vary", action="append", metavar="KEY=V1,V2,...",
+                       help="a key and its values (TOML values, split at top-level commas; repeatable: every "
+                       "combination is run)")
+    sweep.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scene key in every run")
+    sweep.add_argument("--jobs", type=int, default=1, help="runs at once (default 1), each a serial process")
+    sweep.add_argument("--out", metavar="DIR", help="the sweep's directory: sweep.csv, sweep.png, a folder per run")
+    sweep.add_argument("--fidelity", choices=FIDELITIES, default=argparse.SUPPRESS,
+                       help="override [model] fidelity in every run")
+    sweep.add_argument("--resume", metavar="DIR", help="go on with the sweep in DIR: runs that completed are kept")
+    sweep.add_argument("--jobs-file", metavar="FILE",
+                       help="write one lcfilm run command per row to FILE (for a job array) instead of running")
+    sweep.add_argument("--collect", metavar="DIR", help="sweep.csv and sweep.png of DIR from its run directories")
+    sweep.set_defaults(func=cmd_sweep)
 
     validate = command("validate", "run the analytical validation cases")
     validate.add_argument("--fidelity", choices=FIDELITIES, default=argparse.SUPPRESS,
@@ -361,9 +477,9 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as stop:  # --help, --version, or argparse's own message on a bad command line
         return int(stop.code or 0)
     configure_logging(args.verbose, args.quiet)
-    if args.fidelity is not None and args.command not in ("run", "check", "validate"):
-        say(f"lcfilm: invalid input: --fidelity: {args.command} takes no fidelity (run, check and validate do)",
-            sys.stderr)
+    if args.fidelity is not None and args.command not in ("run", "check", "validate", "sweep"):
+        say(f"lcfilm: invalid input: --fidelity: {args.command} takes no fidelity (run, check, validate and sweep "
+            "do)", sys.stderr)
         return EXIT_BAD_INPUT
     code, line, trace = EXIT_DONE, None, None
     try:

@@ -16,6 +16,7 @@ import tomllib
 from conftest import lcfilm_command, mpirun, run_cli
 
 from lcfilm.fem.terms.inertia import alpha_parameters
+from lcfilm.post.records import read_steps
 from lcfilm.run.checkpoint import CheckpointError
 from lcfilm.run.solve import solve
 from lcfilm.scene import Scene, SceneError, Solver, Temperature, scene_from_dict
@@ -381,12 +382,16 @@ def test_killed_run_resumes_to_the_same_answer(ranks, write_scene, tmp_path):
     assert killed["status"] == "running" and killed["message"].startswith("running: reached")
     checkpointed = json.loads((part / "checkpoint" / "checkpoint.json").read_text())["index"]
     assert 40 <= checkpointed < 300
+    # The summary is written at the start and at checkpoints; every step's record is appended as it goes.
+    appended = read_steps(part, killed)
+    assert [r["step"] for r in appended] == list(range(len(appended))) and len(appended) > checkpointed
+    assert len(killed["steps"]) <= checkpointed + 1
     if ranks == 1:  # a killed run is classified as far as it got: still moving, no final state
         classified = run_cli("classify", str(part), "--json")
         assert classified.returncode == 0, classified.stderr[-2000:]
         motion = json.loads(classified.stdout)
         assert motion["classification"] == "unresolved" and "did not complete" in motion["reason"]
-        assert motion["duration_s"] == pytest.approx(killed["steps"][-1]["time"], rel=1e-12)
+        assert motion["duration_s"] == pytest.approx(appended[-1]["time"], rel=1e-12)
     resumed = run_cli("run", "--resume", str(part), mpi=ranks if ranks > 1 else 0)
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     a = json.loads((full / "summary.json").read_text())

@@ -137,17 +137,21 @@ def test_film_lying_on_the_plate_carries_its_weight(points, tmp_path):
     assert float(rows[0]["contact_force"]) == 0.0  # step 0: the unloaded reference
 
 
-def test_the_plate_pushes_a_lying_triangle_through_its_centre_of_mass():
-    # The half model of an equilateral triangle (apex at +x): at rest, the plate's push balances the weight's
-    # moment, so the centre of pressure lies under the centroid, a third of the way from the base to the apex.
+@pytest.mark.parametrize("kind", ["half", "section"])
+def test_the_plate_pushes_a_lying_triangle_through_its_centre_of_mass(kind):
+    # An equilateral triangle (apex at +x), as its half or as its section weighted by its width: at rest, the
+    # plate's push balances the weight's moment, so the centre of pressure lies under the centroid, a third of
+    # the way from the base to the apex.
     apex = 15.0 * 3.0**0.5
     scene = _scene(LYING_DISK.replace('shape = "disk"\nradius = 3.0', f'shape = "polygon"\nvertices = '
                                       f'[[0.0, -15.0], [{apex}, 0.0], [0.0, 15.0]]').replace(
-        "markers = [[0.0, 0.0], [2.5, 0.0]]", "markers = [[0.0, 15.0]]"))
+        "markers = [[0.0, 0.0], [2.5, 0.0]]", "markers = [[0.0, 15.0]]").replace(
+        'fidelity = "fast"', f'fidelity = "fast"\nkind = "{kind}"'))
     assert scene.geometry.shape == "polygon"
     result = solve(scene)
     assert result.completed, result.message
-    assert result.problem.disc.model == "half"
+    assert result.problem.disc.model == kind
+    assert result.final["markers"][0][1] == pytest.approx(15.0)  # a corner stays where it is across the width
     assert result.final["contact_force"] == pytest.approx(result.final["weight"], rel=1e-6)
     assert result.final["contact_center"] == pytest.approx([apex / 3.0, 0.0], abs=1e-6 * apex)
     assert result.steps[0]["contact_center"] is None  # the unloaded reference touches nowhere

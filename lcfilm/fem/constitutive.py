@@ -26,6 +26,13 @@ def plane_stress_completion(e, N, lam, mu_T, mu_L, a, b):
     return e - stress(e, *C)[1, 1] / stress(Y, *C)[1, 1] * Y
 
 
+def plane_strain_completion(e):
+    """e with its component across the width zero: a wide strip's cut held straight, its elastic strain across
+    it nil (the film's strain there is its eigenstrain). A strain variation of the section has none to drop."""
+    Y = ufl.as_matrix([[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]])
+    return e - e[1, 1] * Y
+
+
 def eigenstrain(N, eps_parallel, eps_perpendicular):
     """ε* = ε⊥ I + (ε∥ − ε⊥) N."""
     return eps_perpendicular * ufl.Identity(3) + (eps_parallel - eps_perpendicular) * N
@@ -34,12 +41,13 @@ def eigenstrain(N, eps_parallel, eps_perpendicular):
 class ConstitutiveModel:
     """Stress, eigenstrain and strain completion of one film, on its DG0 material fields (``fem.fields``).
 
-    ``plane_stress`` (the section): S_yy = 0 fixes the strain across the strip; the 3D models have every
-    strain component from the displacement. ``eigenstrain_stress`` is the eigenstrain in the mixed-Newton
+    ``across`` (the section): "plane stress", S_yy = 0 fixes the strain across the strip, or "plane strain",
+    the elastic strain across it is zero; the 3D models (None) have every strain component from the
+    displacement. ``eigenstrain_stress`` is the eigenstrain in the mixed-Newton
     stress (``fem.forms``), at the temperature of the step's start.
     """
 
-    def __init__(self, fields, plane_stress: bool):
+    def __init__(self, fields, across: str | None = None):
         f = self.fields = fields.functions
         self.N = fields.N
         self.coefficients = (f["lam"], f["mu_T"], f["mu_L"], f["a"], f["b"])
@@ -47,11 +55,16 @@ class ConstitutiveModel:
         self.eigenstrain = eigenstrain(self.N, f["eps_par"], f["eps_perp"])
         self.eigenstrain_rate = eigenstrain(self.N, f["eps_par_rate"], f["eps_perp_rate"])
         self.eigenstrain_stress = eigenstrain(self.N, f["eps_par_s"], f["eps_perp_s"])
-        self.plane_stress = plane_stress
+        if across not in (None, "plane stress", "plane strain"):
+            raise ValueError(f"across: expected None, 'plane stress' or 'plane strain', got {across!r}")
+        self.across = across
 
     def complete(self, e):
-        """The strain the law sees: e itself, or e + t e_y⊗e_y with S_yy = 0 (plane stress)."""
-        return plane_stress_completion(e, self.N, *self.coefficients) if self.plane_stress else e
+        """The strain the law sees: e itself, e + t e_y⊗e_y with S_yy = 0 (plane stress), or e without its yy
+        component (plane strain)."""
+        if self.across == "plane stress":
+            return plane_stress_completion(e, self.N, *self.coefficients)
+        return plane_strain_completion(e) if self.across == "plane strain" else e
 
     def stress(self, e):
         """S = C(N) : e of a strain already completed."""

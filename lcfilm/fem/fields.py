@@ -91,8 +91,12 @@ class MaterialFields:
             function.x.scatter_forward()
 
     def set_temperature(self, T) -> None:
-        """Moduli and eigenstrains at T (a number, or one per local cell), and their temperature rates."""
+        """Moduli and eigenstrains at T (a number, or one per local cell), and their temperature rates (which
+        only a quasi-static continuation's ∂R/∂T needs: a time step sets the material several times, and
+        skips them)."""
         self.fill(self.values(T), MATERIAL_FIELDS)
+        if self.scene.dynamics is not None:
+            return
         # Central differences: exact for constant α and inside the linear pieces of a table.
         h = 1e-4
         self.fill((self.values(np.add(T, h)) - self.values(np.subtract(T, h))) / (2 * h), RATES)

@@ -63,8 +63,8 @@ def _temperature_derivative(law: ConstitutiveModel, residual, elastic_strain, H,
     """∂R/∂T in the current configuration, for arc-length continuation: the residual's derivative along the
     moduli's and eigenstrains' temperature rates (per ply, from the material's tables) at fixed u. The
     stress is linear in the moduli and in ε*, so without a completion it is written out; through the
-    plane-stress completion UFL takes the derivative."""
-    if law.plane_stress:
+    section's completion UFL takes the derivative."""
+    if law.across is not None:
         fields = law.fields
         return sum(ufl.derivative(residual, fields[name], fields[f"{name}_rate"]) for name in MATERIAL_FIELDS)
     return ufl.inner(stress(elastic_strain, law.N, *law.rates) - law.stress(law.eigenstrain_rate),
@@ -83,6 +83,33 @@ def add_terms(forms: Forms, terms: list, u, du) -> Forms:
         forms.residual = forms.residual + residual
         forms.jacobian = forms.jacobian + (jacobian if jacobian is not None else ufl.derivative(residual, u, du))
     return forms
+
+
+class WeightedMeasure(ufl.Measure):
+    """A measure whose integrals carry a weight: ``f * dx`` is ``(weight f) * dx``. The section of a film of
+    varying width integrates with w(x) / width, so every term written on ``dx`` and ``ds`` (the elastic energy,
+    gravity, contact, friction, inertia, damping, and what is reported of them) is of the whole film without
+    knowing it; ``dx(...)`` keeps the weight."""
+
+    def __init__(self, *args, weight=None, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.weight = weight
+
+    @classmethod
+    def of(cls, measure: ufl.Measure, weight) -> ufl.Measure:
+        """``measure`` with ``weight`` (``measure`` itself when the weight is None)."""
+        if weight is None:
+            return measure
+        return cls(measure.integral_type(), domain=measure.ufl_domain(), subdomain_id=measure.subdomain_id(),
+                   metadata=measure.metadata(), subdomain_data=measure.subdomain_data(), weight=weight)
+
+    def reconstruct(self, **kwargs):
+        return WeightedMeasure.of(super().reconstruct(**kwargs), self.weight)
+
+    def __rmul__(self, integrand):
+        if isinstance(integrand, (int, float)):
+            integrand = ufl.as_ufl(integrand)
+        return super().__rmul__(self.weight * integrand)
 
 
 def surface_measure(mesh, kin, quadrature_degree: int, lobatto: bool) -> ufl.Measure:

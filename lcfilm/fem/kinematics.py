@@ -29,7 +29,7 @@ class Solid:
     name: str = "3d"
     gdim: int = 3
     mirror: bool = False
-    plane_stress: bool = False
+    across: str | None = None  # every strain component comes from the displacement
 
     def energy_factor(self, geometry) -> float:
         """What one model's integral is of the whole film: the half is one of two mirror images."""
@@ -66,16 +66,41 @@ class Solid:
 
 @dataclass(frozen=True)
 class Section:
-    """The strip's x–z section: mesh coordinates (X, Z), displacement (u_x, u_z); u_y = 0 at y = 0."""
+    """The film's x–z section: mesh coordinates (X, Z), displacement (u_x, u_z); u_y = 0 at y = 0.
+
+    ``across``: the strain across the width, "plane stress" (a narrow strip: S_yy = 0 fixes it) or "plane
+    strain" (a wide one: its cut stays straight, the elastic strain across it is zero; ``plan.section``).
+    ``strip``: the film's width w(x) (``plan.section.SectionStrip``); None for a uniform width, the scene's."""
 
     name: str = "section"
     gdim: int = 2
     mirror: bool = False
-    plane_stress: bool = True  # a narrow strip: S_yy = 0 fixes the strain across it
+    across: str = "plane stress"
+    strip: object = None
 
     def energy_factor(self, geometry) -> float:
-        """The section is per unit width."""
-        return geometry.width
+        """The section's integrals are per unit width, weighted by w(x) / width (``weight``) where it varies."""
+        return self.strip.width if self.strip is not None else geometry.width
+
+    def weight(self, mesh):
+        """w(x) / width, discontinuous bilinear per cell (exact: the mesh has the outline's vertices among its
+        nodes, so w is linear in each cell), or None where the width is uniform."""
+        if self.strip is None or self.strip.uniform:
+            return None
+        import dolfinx.fem
+
+        from .. import _compat
+
+        Q = _compat.scalar_space(mesh, "DG", 1)
+        weight = dolfinx.fem.Function(Q, name="section_width")
+        x = Q.tabulate_dof_coordinates()[:, 0]
+        tdim = mesh.topology.dim
+        count = mesh.topology.index_map(tdim).size_local + mesh.topology.index_map(tdim).num_ghosts
+        for cell in range(count):  # each cell's nodes nudged inside it: a jump of w (a vertical edge) is taken
+            dofs = Q.dofmap.cell_dofs(cell)  # from the cell's own side
+            centre = x[dofs].mean()
+            weight.x.array[dofs] = self.strip.chord(x[dofs] + 1e-9 * (centre - x[dofs])) / self.strip.width
+        return weight
 
     def rigid_constraints(self, bottom, along_x, across, in_plane_only: bool) -> Constraints:
         """Components (x, z): both at one point and z at another; on a plate, x alone."""
@@ -105,9 +130,15 @@ class Section:
 KINEMATICS = {"3d": Solid(), "half": Solid(name="half", mirror=True), "section": Section()}
 
 
-def kinematics(name: str):
-    """The kinematics of a model kind ("3d", "half" or "section")."""
-    return KINEMATICS[name]
+def kinematics(name: str, disc=None, geometry=None):
+    """The kinematics of a model kind ("3d", "half" or "section"); the section's as its discretisation
+    (``plan.fidelity.Discretisation``) and the outline say."""
+    if name != "section" or disc is None:
+        return KINEMATICS[name]
+    from ..plan.section import section_strip
+
+    strip = section_strip(geometry) if geometry.shape != "rectangle" else None
+    return Section(across=disc.section_state or "plane stress", strip=strip)
 
 
 def displacement_gradient(kin, u):

@@ -43,14 +43,14 @@ class MeshSpec:
     # with ``ply_fractions`` and each ply's nodes are then mapped to its local share.
     local_fractions: Callable | None = None
     # "3d": the whole film; "half": the part y >= 0 of a film mirror-symmetric about y = 0; "section":
-    # a rectangle strip's x–z section (quadrilaterals in (x, z)).
+    # the x–z section of a rectangle or a polygon symmetric about y = 0 (quadrilaterals in (x, z)).
     model: str = "3d"
 
     def __post_init__(self):
         if self.model not in ("3d", "half", "section"):
             raise ValueError(f"model.kind: expected '3d', 'half' or 'section', got {self.model!r}")
-        if self.model == "section" and self.geometry.shape != "rectangle":
-            raise ValueError("model.kind = 'section': expected a rectangle strip")
+        if self.model == "section" and self.geometry.shape not in ("rectangle", "polygon"):
+            raise ValueError("model.kind = 'section': expected a rectangle or a polygon")
         if self.size_across is not None and self.size_across <= 0:
             raise ValueError(f"model.size_across: expected a positive cell size, got {self.size_across}")
         if self.size <= 0:
@@ -261,12 +261,15 @@ def build_mesh(spec: MeshSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> FilmMesh:
 
 
 def _section_mesh(spec: MeshSpec, comm: MPI.Comm) -> FilmMesh:
-    """The strip's x–z section: structured quadrilaterals in (x, ζ), mapped to z = ζ h(x)."""
-    nx = max(1, math.ceil(spec.geometry.length / spec.size - 1e-9))
+    """The film's x–z section: structured quadrilaterals in (x, ζ), mapped to z = ζ h(x), over the outline's x
+    (``plan.section``)."""
+    from ..plan.section import section_strip
+
+    along = section_strip(spec.geometry).nodes(spec.size)  # an outline's vertices among them
+    nx = len(along) - 1
     x = np.zeros((0, 2))
     cells = np.zeros((0, 4), dtype=np.int64)
     if comm.rank == 0:
-        along = np.linspace(0.0, spec.geometry.length, nx + 1)
         levels = layer_fractions(spec)
         x = np.column_stack([np.tile(along, len(levels)), np.repeat(levels, nx + 1)])
         i, k = np.meshgrid(np.arange(nx), np.arange(len(levels) - 1), indexing="ij")

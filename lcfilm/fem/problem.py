@@ -16,7 +16,7 @@ from ..plan.fidelity import Discretisation
 from ..scene import Scene
 from .constitutive import ConstitutiveModel
 from .fields import CellData, MaterialFields
-from .forms import add_terms, elastic_forms, surface_measure
+from .forms import WeightedMeasure, add_terms, elastic_forms, surface_measure
 from .kinematics import displacement_gradient, kinematics
 from .mesh import FilmMesh
 from .nodes import FilmNodes
@@ -35,7 +35,7 @@ class FilmProblem:
 
     def __init__(self, scene: Scene, film: FilmMesh, disc: Discretisation, kin=None):
         self.scene, self.film, self.disc = scene, film, disc
-        self.kin = kin if kin is not None else kinematics(disc.model)
+        self.kin = kin if kin is not None else kinematics(disc.model, disc, scene.geometry)
         self.mesh = film.mesh
         self.comm: MPI.Comm = self.mesh.comm
         self.energy_factor = self.kin.energy_factor(scene.geometry)  # what one model's integral is of the film
@@ -53,8 +53,12 @@ class FilmProblem:
         self.thermal = ThermalState(scene, self.cells, self.material, self.nodes)
 
         # Constitutive model and forms.
-        self.law = ConstitutiveModel(self.material, plane_stress=self.kin.plane_stress)
-        self.dx = ufl.Measure("dx", domain=self.mesh, metadata={"quadrature_degree": disc.quadrature_degree})
+        self.law = ConstitutiveModel(self.material, across=self.kin.across)
+        # A section of varying width: every integral weighted by w(x) / width (fem.forms.WeightedMeasure).
+        self.width_weight = self.kin.weight(self.mesh) if hasattr(self.kin, "weight") else None
+        self.dx = WeightedMeasure.of(ufl.Measure("dx", domain=self.mesh,
+                                                 metadata={"quadrature_degree": disc.quadrature_degree}),
+                                     self.width_weight)
         v, du = ufl.TestFunction(self.V), ufl.TrialFunction(self.V)
         self.forms = elastic_forms(self.law, self.kin, self.u, self.u_base, v, du, self.dx, self.energy_factor)
 
@@ -74,8 +78,10 @@ class FilmProblem:
         T0 = scene.temperature.start
         stiffness = min(min(scene.ply_material(i).moduli(T0)) for i in range(len(scene.plies)))
         context = Context(scene=scene, kin=self.kin, u=self.u, v=v, du=du, dx=self.dx,
-                          ds=surface_measure(self.mesh, self.kin, self.disc.quadrature_degree,
-                                             lobatto=scene.contact is not None and scene.contact.points == "lobatto"),
+                          ds=WeightedMeasure.of(surface_measure(
+                              self.mesh, self.kin, self.disc.quadrature_degree,
+                              lobatto=scene.contact is not None and scene.contact.points == "lobatto"),
+                              self.width_weight),
                           energy_factor=self.energy_factor, density=self.material.density,
                           load_factor=self.load_factor, reference_thickness=scene.geometry.thickness.minimum(),
                           stiffness=stiffness, stress=self.law.completed_stress,

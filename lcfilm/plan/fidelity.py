@@ -34,6 +34,7 @@ from .checks import check_model_limits
 from .laminate import uniform_through_thickness
 from .models import choose
 from .resolution import curvature_estimate, outline_span
+from .section import section_state, section_strip
 
 
 @dataclass(frozen=True)
@@ -68,9 +69,14 @@ class Discretisation:
     model: str = "3d"  # 3d | half | section
     model_reason: str = ""
     resolution: dict = field(default_factory=dict)  # resolution.CurvatureEstimate.describe()
+    section_state: str = ""  # the section's state across the width: "plane stress" | "plane strain" (plan.section)
+    section_state_reason: str = ""
 
     def describe(self) -> dict:
-        return {"kind": self.model, "kind_reason": self.model_reason, "fidelity": self.fidelity, "size": self.size,
+        across = {"section_state": self.section_state, "section_state_reason": self.section_state_reason} \
+            if self.model == "section" else {}
+        return {"kind": self.model, "kind_reason": self.model_reason, **across, "fidelity": self.fidelity,
+                "size": self.size,
                 "size_across": self.size_across,
                 "cells_per_ply": list(self.cells_per_ply), "degree": self.degree,
                 "quadrature_degree": self.quadrature_degree, "cell": self.cell,
@@ -92,11 +98,12 @@ def resolve(scene: Scene) -> Discretisation:
 
     size_across = None
     strip = estimate.case in ("cylindrical", "flat")
-    if geometry.shape == "rectangle" and (strip or choice.model == "section"):
+    if choice.model == "section":
+        size = model.size or limited(section_strip(geometry).length / level.cells_min,
+                                     estimate.along_x + estimate.metric)
+    elif geometry.shape == "rectangle" and strip:
         size = model.size or limited(geometry.length / level.cells_min, estimate.along_x + estimate.metric)
-        if choice.model != "section":
-            size_across = model.size_across or min(max(size, geometry.width / level.cells_across_width),
-                                                   geometry.width)
+        size_across = model.size_across or min(max(size, geometry.width / level.cells_across_width), geometry.width)
     elif geometry.shape == "rectangle":  # bending across the width too: each direction from its own curvature
         size = model.size or limited(geometry.length / level.cells_outline, estimate.along_x + estimate.metric)
         size_across = model.size_across or limited(
@@ -109,7 +116,7 @@ def resolve(scene: Scene) -> Discretisation:
         # benchmarks/results/shapes.md).
         cells = level.cells_outline * (2 if "metric" in estimate.case else 1)
         size = model.size or limited(outline_span(geometry) / cells, rate)
-    if geometry.shape == "polygon":
+    if geometry.shape == "polygon" and choice.model != "section":  # the section meshes only x
         check_outline_edges(geometry, size)
     if scene.layers:
         per = model.cells_through_thickness or level.cells_per_ply
@@ -122,10 +129,16 @@ def resolve(scene: Scene) -> Discretisation:
     # Fixed explicitly (UFL's estimate for these forms is needlessly high): a Gauss rule of
     # degree + 1 points per direction.
     quadrature = model.quadrature_degree or 2 * degree
+    state, why = ("", "")
+    if choice.model == "section" and model.across != "auto":
+        state, why = model.across.replace("-", " "), f"model.across = {model.across!r}"
+    elif choice.model == "section":
+        state, why = section_state(section_strip(geometry).width, estimate.along_x + estimate.metric,
+                                   geometry.thickness.minimum())
     return Discretisation(size=size, size_across=size_across, cells_per_ply=cells, degree=degree,
                           quadrature_degree=quadrature, cell=model.cell, fidelity=model.fidelity,
                           curvature_estimate=estimate.largest, model=choice.model, model_reason=choice.reason,
-                          resolution=estimate.describe())
+                          resolution=estimate.describe(), section_state=state, section_state_reason=why)
 
 
 SHORTEST_EDGE = 1.0 / 200.0  # of the cell size: a polygon's edges gmsh must honour, on a mesh that size
@@ -149,9 +162,10 @@ def dofs_estimate(scene: Scene, disc: Discretisation) -> int:
     layers = sum(disc.cells_per_ply)
     geometry = scene.geometry
     share = 0.5 if disc.model == "half" else 1.0
-    nx = max(1, math.ceil(geometry.length / disc.size - 1e-9))
     if disc.model == "section":
+        nx = max(1, math.ceil(section_strip(geometry).length / disc.size - 1e-9))
         return 2 * (disc.degree * nx + 1) * (disc.degree * layers + 1)
+    nx = max(1, math.ceil(geometry.length / disc.size - 1e-9))
     if geometry.shape == "rectangle" and disc.cell == "hexahedron":
         ny = max(1, math.ceil(share * geometry.width / (disc.size_across or disc.size) - 1e-9))
         return 3 * (disc.degree * nx + 1) * (disc.degree * ny + 1) * (disc.degree * layers + 1)

@@ -1,8 +1,9 @@
 """Which model a scene allows: the strip's x–z section, a mirror-symmetric half, or the whole 3D film.
 
-The section (plane stress across the width, see ``material.plane_stress_completion``) holds a strip
-whose outline, thickness, director and temperature vary only along x and whose bending is
-cylindrical about y; the half holds the side y >= 0 of a film that its mirror image y → −y maps onto
+The section (plane stress or plane strain across the width, ``plan.section``) holds a film whose thickness,
+director and temperature vary only along x and whose bending is cylindrical about y: a rectangle, or an
+outline mirror-symmetric about the x axis, its width w(x) weighting the section; the half holds the side
+y >= 0 of a film that its mirror image y → −y maps onto
 itself. ``choose`` takes the cheapest model a scene allows (``[model] kind = "auto"``) or checks the
 one it names; every condition that fails is named, so ``lcfilm check`` can say why.
 """
@@ -66,11 +67,25 @@ def directors_at(scene: Scene, xy: np.ndarray, zeta_samples: int = 21) -> np.nda
     return np.array([director_vectors(np.full_like(gamma, t), np.full_like(gamma, f), gamma) for t, f in profile])
 
 
+def _mirror_symmetric(vertices) -> bool:
+    """Whether a polygon's mirror image y → −y is itself: each mirrored vertex among the vertices."""
+    from scipy.spatial import cKDTree  # n log n, not n²
+
+    v = np.array(vertices, dtype=float)
+    distance, _ = cKDTree(v * np.array([1.0, -1.0])).query(v)
+    return distance.max() <= 1e-9 * max(np.abs(v).max(), 1.0)
+
+
 def section_eligibility(scene: Scene) -> Eligibility:
     failed = []
     g = scene.geometry
-    if g.shape != "rectangle":
-        failed.append(f"geometry.shape is {g.shape!r}: the section needs a rectangle strip")
+    if g.shape not in ("rectangle", "polygon"):
+        failed.append(f"geometry.shape is {g.shape!r}: the section needs a rectangle, or a polygon mirror-symmetric "
+                      "about the x axis")
+    elif g.shape == "polygon" and not _mirror_symmetric(g.vertices):
+        failed.append("geometry.vertices are not mirror-symmetric about the x axis (y → −y): the section stands for "
+                      "a film that curls about y alike across its width, which a skewed outline (a parallelogram) "
+                      "does not; the 3D model holds it")
     t = g.thickness
     if t.kind == "radial" or (t.kind == "linear" and t.start_point[1] != t.end_point[1]):
         failed.append("geometry.thickness varies across the width (y): the section needs h(x)")
@@ -106,15 +121,8 @@ def half_eligibility(scene: Scene) -> Eligibility:
     g = scene.geometry
     if g.shape == "sector":
         failed.append("geometry.shape 'sector' (from 0° to its angle) is not symmetric about y = 0")
-    elif g.shape == "polygon":
-        v = np.array(g.vertices)
-        mirrored = v * np.array([1.0, -1.0])
-        scale = max(np.abs(v).max(), 1.0)
-        from scipy.spatial import cKDTree  # each vertex's mirror image among the vertices: n log n, not n²
-
-        distance, _ = cKDTree(mirrored).query(v)
-        if distance.max() > 1e-9 * scale:
-            failed.append("geometry.vertices are not symmetric about y = 0")
+    elif g.shape == "polygon" and not _mirror_symmetric(g.vertices):
+        failed.append("geometry.vertices are not symmetric about y = 0")
     t = g.thickness
     if (t.kind == "linear" and t.start_point[1] != t.end_point[1]) or (t.kind == "radial" and t.center[1] != 0):
         failed.append("geometry.thickness is not symmetric about y = 0")
@@ -154,7 +162,8 @@ def choose(scene: Scene) -> Choice:
             # is the converged 3D answer it is measured against. The half is exact by symmetry.
             continue
         if check.allowed:
-            why = {"section": "a strip uniform across its width that bends about y only",
+            why = {"section": "a film uniform across its width (each cut alike, its width weighting the section) "
+                              "that bends about y only",
                    "half": "the scene is mirror-symmetric about y = 0"}[check.model]
             return Choice(check.model, f"auto: {why}", checks)
     if checks[0].allowed:

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..scene import PICTURE_FIELDS
+from .records import read_steps
 
 logger = logging.getLogger(__name__)
 
@@ -227,7 +228,7 @@ def _dynamic(results: Path) -> bool:
         summary = json.loads((results / "summary.json").read_text())
     except (OSError, ValueError):
         return False
-    steps = summary.get("steps") or [{}]
+    steps = read_steps(results, summary) or [{}]
     return summary.get("dynamics") is not None or "kinetic_energy" in steps[-1]
 
 

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .records import read_steps
+
 logger = logging.getLogger(__name__)
 
 
@@ -18,7 +20,7 @@ def load_steps(results: Path) -> tuple[dict, dict[str, np.ndarray]]:
     if not path.exists():
         raise FileNotFoundError(f"{path} does not exist: not a results directory")
     summary = json.loads(path.read_text())
-    steps = summary.get("steps") or []
+    steps = read_steps(path.parent, summary)
     if not steps:
         raise ValueError(f"{path} holds no converged steps")
     series = {key: np.array([s.get(key, np.nan) for s in steps], dtype=float)

@@ -1,4 +1,5 @@
-"""Restart checkpoints of a dynamic run: the state (u, v, a on every rank, t, Δt) and the step records.
+"""Restart checkpoints of a dynamic run: the state (u, v, a on every rank, t, Δt) and how many step records
+it has come with (the records themselves are those the results directory's ``steps.jsonl`` holds up to it).
 
 Written every ``output.checkpoint_every`` steps (and at the start) into ``DIR/checkpoint/``: each rank
 saves its arrays under a new index, then rank 0 replaces ``checkpoint.json`` atomically and removes the
@@ -20,6 +21,7 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
+from ..post.records import STEPS_FILE, read_appended
 from ..solvers.timestepper import CheckpointError
 from .output import write_json_atomic
 
@@ -57,10 +59,10 @@ def _describe(value) -> str:
     return repr(value)
 
 
-def write(directory: Path, comm: MPI.Comm, state: dict, records: list[dict], index: int, scene,
-          wall_time_s: float = 0.0) -> None:
-    """Checkpoint ``state`` (``TimeStepper.state``) after step ``index``; ``wall_time_s``: what the run has cost
-    so far (carried on by a resumed run, whose own time adds to it)."""
+def write(directory: Path, comm: MPI.Comm, state: dict, index: int, scene, wall_time_s: float = 0.0) -> None:
+    """Checkpoint ``state`` (``TimeStepper.state``) after step ``index``, whose record is in ``steps.jsonl``
+    already; ``wall_time_s``: what the run has cost so far (carried on by a resumed run, whose own time adds
+    to it). Writing every record here would cost the square of the number of steps."""
     folder = Path(directory) / "checkpoint"
     if comm.rank == 0:
         folder.mkdir(parents=True, exist_ok=True)
@@ -71,8 +73,7 @@ def write(directory: Path, comm: MPI.Comm, state: dict, records: list[dict], ind
     if comm.rank == 0:
         meta = {"index": index, "ranks": comm.size, "time": state["time"], "time_step": state["step"],
                 "largest_step_error": state["largest_step_error"], "wall_time_s": wall_time_s,
-                "scene": scene_fingerprint(scene),
-                "steps": records}
+                "scene": scene_fingerprint(scene)}
         write_json_atomic(folder / "checkpoint.json", meta)
         for old in folder.glob("state-*.npz"):
             if not old.name.startswith(f"state-{index:06d}-"):
@@ -93,7 +94,7 @@ def read(directory: Path, comm: MPI.Comm, scene) -> tuple[dict, list[dict]]:
     folder = Path(directory) / "checkpoint"
     try:
         meta = json.loads((folder / "checkpoint.json").read_text())
-        missing = [key for key in ("index", "ranks", "time", "time_step", "scene", "steps") if key not in meta]
+        missing = [key for key in ("index", "ranks", "time", "time_step", "scene") if key not in meta]
     except FileNotFoundError:
         raise CheckpointError(f"{directory}: no checkpoint to resume (checkpoint/checkpoint.json is missing)") from None
     except (OSError, UnicodeDecodeError, ValueError, TypeError) as error:
@@ -119,4 +120,10 @@ def read(directory: Path, comm: MPI.Comm, scene) -> tuple[dict, list[dict]]:
     state["time"], state["step"] = meta["time"], meta["time_step"]
     state["largest_step_error"] = meta["largest_step_error"]
     state["wall_time_s"] = meta.get("wall_time_s")  # None in one written before lcfilm kept it
-    return state, meta["steps"]
+    if "steps" in meta:  # written before steps.jsonl: it kept the records itself
+        return state, meta["steps"]
+    steps = [record for record in read_appended(Path(directory) / STEPS_FILE) if record["step"] <= meta["index"]]
+    if len(steps) != meta["index"] + 1 or [r["step"] for r in steps] != list(range(len(steps))):
+        raise CheckpointError(f"{directory}: {STEPS_FILE} holds {len(steps)} whole records up to the checkpoint's "
+                              f"step {meta['index']}, not {meta['index'] + 1}: it was cut or edited")
+    return state, steps

@@ -42,6 +42,7 @@ class RunState:
     surface: Any = None  # its mid-surface probe, for the final shape fit (None on the section)
     monitor: Any = None  # a solvers.stability.StabilityMonitor, or None
     restart: tuple | None = None  # a resumed run's checkpoint: (state, step records)
+    output_error: str | None = None  # a results file this rank could not write (the ranks stop on it together)
 
     @property
     def index(self) -> int:
@@ -127,31 +128,55 @@ class StabilityRecorder:
 
 
 class ResultsWriterObserver:
-    """The results directory as the run goes: history.csv every step, the centerline and the deformed film
-    every ``output.every`` steps and at the last, ``summary.json``."""
+    """The results directory as the run goes: the step's record every step (appended), the centerline and the
+    deformed film every ``output.every`` steps and at the last, ``summary.json`` at the start, every
+    ``summary_every`` steps (a dynamic run's checkpoints) and at the end.
 
-    def __init__(self, writer: ResultsWriter, centerline: Centerline, every: int):
+    The summary holds every record, so writing it costs more as the run goes: it is skipped at a due step while
+    its writes have cost more than ``SUMMARY_SHARE`` of the run's time (measured: 12 s of a 33 s, 303-step run
+    when it was written at every step). A write that fails (a full disk) is kept in ``run.output_error`` for the
+    ranks to stop on together (``stop.StopObserver``), not raised on rank 0 alone."""
+
+    SUMMARY_SHARE = 0.02
+
+    def __init__(self, writer: ResultsWriter, centerline: Centerline, every: int, summary_every: int | None = None):
         self.writer, self.centerline, self.every = writer, centerline, every
+        self.summary_every = summary_every or every
+        self.summary_seconds = 0.0
 
     def _frame(self, run: RunState, index: int, shape: CenterlineShape) -> None:
         problem = run.problem
         self.writer.write_centerline(index, problem.temperature, self.centerline.s, shape.position)
         self.writer.write_fields(problem.temperature, frame_label(problem))
 
-    def on_step(self, run: RunState) -> None:
-        self.writer.write_history(run.record)
-        if run.index % self.every == 0 or run.outcome is None:
-            self._frame(run, run.index, run.result.shape)
-        run.result.message = f"running: reached {where(run.problem)}"
+    def _summary(self, run: RunState) -> None:
+        tick = time.perf_counter()
         self.writer.write_summary(run.result.summary())
+        self.summary_seconds += time.perf_counter() - tick
+
+    def on_step(self, run: RunState) -> None:
+        try:
+            self.writer.write_history(run.record)
+            if run.index % self.every == 0 or run.outcome is None:
+                self._frame(run, run.index, run.result.shape)
+            run.result.message = f"running: reached {where(run.problem)}"
+            due = run.index % self.summary_every == 0 and self.summary_seconds <= self.SUMMARY_SHARE * run.elapsed()
+            if run.outcome is None or due:
+                self._summary(run)
+        except OSError as error:
+            run.output_error = f"the results could not be written to {self.writer.directory}: {error}"
 
     def close(self, run: RunState) -> None:
         result = run.result
         last = result.steps[-1]["step"] if result.steps else -1
-        if last % self.every != 0 and result.shape is not None:
-            self._frame(run, last, result.shape)
-        self.writer.write_summary(result.summary())
-        self.writer.close()
+        try:
+            if last % self.every != 0 and result.shape is not None:
+                self._frame(run, last, result.shape)
+            self.writer.write_summary(result.summary())
+        except OSError as error:  # the ranks are past their last collective step: say so, lose nothing more
+            logger.error("the results could not be written to %s: %s", self.writer.directory, error)
+        finally:
+            self.writer.close()
 
 
 class CheckpointObserver:
@@ -172,8 +197,8 @@ class CheckpointObserver:
     def write(self, run: RunState) -> None:
         """A checkpoint of the state just recorded (with a results directory)."""
         if self.out is not None:
-            checkpoint.write(self.out, run.problem.comm, run.stepper.state(), run.result.steps, run.index,
-                             run.problem.scene, run.result.wall_time_s)
+            checkpoint.write(self.out, run.problem.comm, run.stepper.state(), run.index, run.problem.scene,
+                             run.result.wall_time_s)
 
     def close(self, run: RunState) -> None:
         pass

@@ -1,8 +1,9 @@
 """Results directory: summary.json, centerline.csv and the deformed film (VTK).
 
-Only rank 0 writes the shared text files; ``summary.json`` is replaced
-atomically after every converged step, so an interrupted or failed run
-keeps everything up to its last converged step.
+Only rank 0 writes the shared text files. Each converged step's record is appended to ``steps.jsonl``
+and ``history.csv``, so an interrupted, killed or failed run keeps everything up to its last converged
+step; ``summary.json`` (every record, and the run's account) is replaced atomically at the start, at
+checkpoints and at the end (see ``post.records``).
 """
 
 from __future__ import annotations
@@ -24,7 +25,9 @@ from mpi4py import MPI
 from .. import _compat
 from .._version import __version__
 from ..parallel import on_rank_zero
-from .directory import prepare
+from ..plan.section import section_strip
+from ..post.records import STEPS_FILE, read_appended
+from .directory import RUN_FILE, prepare
 
 logger = logging.getLogger(__name__)
 
@@ -93,6 +96,8 @@ class ResultsWriter:
     def _start(self) -> None:
         if self.resumed is None:
             prepare(self.directory, self.run_record)
+        elif self.run_record is not None:  # a resumed run's record, with the overrides it added (--set)
+            write_json_atomic(self.directory / RUN_FILE, self.run_record)
         for name, header in (("centerline.csv", "step,temperature,s,x,y,z"),
                              ("history.csv", ",".join(history_columns(self.markers)))):
             path = self.directory / name
@@ -100,6 +105,11 @@ class ResultsWriter:
                 path.write_text(header + "\n")
             else:
                 _truncate_after_step(path, header, self.resumed[0])
+        steps = self.directory / STEPS_FILE
+        if self.resumed is None:
+            steps.write_text("")
+        else:
+            _truncate_records_after_step(steps, self.resumed[0])
 
     @property
     def _resume_label(self) -> float | None:
@@ -138,11 +148,16 @@ class ResultsWriter:
 
     def write_summary(self, summary: dict) -> None:
         if self.root:
+            if self.run_record is not None:  # the command line's overrides (--set), in order
+                summary = {**summary, "overrides": self.run_record.get("overrides", [])}
             write_json_atomic(self.directory / "summary.json", summary)
 
     def write_history(self, record: dict) -> None:
+        """The step's record, appended to ``steps.jsonl`` (whole) and ``history.csv`` (its columns)."""
         if not self.root:
             return
+        with open(self.directory / STEPS_FILE, "a", encoding="utf-8") as handle:
+            handle.write(json.dumps(record, default=_json_default, ensure_ascii=False) + "\n")
         with open(self.directory / "history.csv", "a") as handle:
             handle.write(",".join(f"{v:.10g}" if isinstance(v, float) else str(v)
                                   for v in history_row(record, self.markers)) + "\n")
@@ -186,6 +201,13 @@ def _truncate_after_step(path: Path, header: str, step: int) -> None:
     kept = [line for line in lines[1:] if line.endswith("\n") and line.count(",") + 1 == columns
             and int(line.split(",", 1)[0]) <= step]
     path.write_text(header + "\n" + "".join(kept))
+
+
+def _truncate_records_after_step(path: Path, step: int) -> None:
+    """Keep the whole records of ``steps.jsonl`` up to ``step``."""
+    kept = [record for record in read_appended(path) if record["step"] <= step]
+    path.write_text("".join(json.dumps(r, default=_json_default, ensure_ascii=False) + "\n" for r in kept),
+                    encoding="utf-8")
 
 
 class FrameSeries:
@@ -285,23 +307,26 @@ class SectionFrames:
         self.comm = problem.mesh.comm
         self.series = FrameSeries(directory, self.comm, resume_after)
         geometry = problem.scene.geometry
-        cells_along = max(1, round(geometry.length / problem.disc.size))
-        x = np.linspace(0.0, geometry.length, problem.disc.degree * cells_along + 1)
+        strip = section_strip(geometry)
+        start, length = strip.start, strip.length
+        cells_along = max(1, round(length / problem.disc.size))
+        x = np.linspace(start, start + length, problem.disc.degree * cells_along + 1)
         zeta = np.array(self.LEVELS)
         X, Z = np.meshgrid(x, zeta, indexing="ij")  # (along, levels)
         H = geometry.thickness.evaluate(X, 0.0 * X)
         self.shape = X.shape
         inside = 1e-6  # relative: points on the faces, nudged into the cells (a picture needs no more)
-        points = np.column_stack([np.clip(X.ravel(), inside * geometry.length, (1 - inside) * geometry.length),
+        points = np.column_stack([np.clip(X.ravel(), start + inside * length, start + (1 - inside) * length),
                                   np.zeros(X.size), np.clip(Z.ravel(), inside, 1 - inside) * H.ravel()])
         self.nodes = PointEvaluator(problem.mesh, problem.kin.mesh_points(points))
         centres = 0.25 * (points.reshape(*self.shape, 3)[:-1, :-1] + points.reshape(*self.shape, 3)[1:, :-1]
                           + points.reshape(*self.shape, 3)[:-1, 1:] + points.reshape(*self.shape, 3)[1:, 1:])
         self.centres = PointEvaluator(problem.mesh, problem.kin.mesh_points(centres.reshape(-1, 3)))
-        half = geometry.width / 2
+        half = 0.5 * strip.chord(X.ravel())  # the outline's half width at each x (a triangle's apex: none)
         reference = np.column_stack([X.ravel(), np.zeros(X.size), Z.ravel() * H.ravel()])
-        self.rows = (-half, 0.0, half)  # across the width: the edges and the centerline
-        self.x = np.vstack([reference + [0.0, y, 0.0] for y in self.rows])
+        self.rows = (-1.0, 0.0, 1.0)  # across the width: the edges and the centerline
+        self.x = np.vstack([reference + np.column_stack([0.0 * half, side * half, 0.0 * half])
+                            for side in self.rows])
         index = np.arange(X.size).reshape(self.shape)
         quads = np.column_stack([index[:-1, :-1].ravel(), index[:-1, 1:].ravel(), index[1:, 1:].ravel(),
                                  index[1:, :-1].ravel()])  # z × x = +y: towards the other face

@@ -32,7 +32,7 @@ from .observers import (
 )
 from .output import ResultsWriter
 from .result import Result
-from .stop import RunInterrupted, StopObserver
+from .stop import ResultsUnwritable, RunInterrupted, StopObserver
 
 logger = logging.getLogger(__name__)
 
@@ -71,6 +71,9 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     except RunInterrupted as stop:
         result.status, result.message = "interrupted", f"interrupted by {stop.signal_name} at step {run.index}, " \
             + where(problem)
+    except ResultsUnwritable as error:
+        result.status, result.message = "failed", f"stopped at step {run.index}: {error}"
+        out = None  # no pictures into a directory that cannot be written
     except KeyboardInterrupt:
         result.status, result.message = "failed", "interrupted"
         raise
@@ -129,7 +132,7 @@ def standard_observers(run: RunState, out, monitor, keep_shapes: bool, restart, 
     start, end = scene.output.centerline or scene.geometry.default_centerline()
     centerline = run.centerline = Centerline(mesh, thickness, start, end, scene.output.centerline_points, kin)
     # The section is a strip: its centerline says it all. Other models also get their mid-surface fitted.
-    run.surface = None if kin.plane_stress else MidSurface(mesh, scene.geometry, kin, mirror=kin.mirror)
+    run.surface = None if kin.gdim == 2 else MidSurface(mesh, scene.geometry, kin, mirror=kin.mirror)
     markers = Markers(mesh, thickness, scene.output.markers, kin, mirror=kin.mirror) if scene.output.markers else None
     dynamic = scene.dynamics is not None
     progress = Progress(0.0, scene.dynamics.end_time, run.tick, clock=True) if dynamic else \
@@ -141,7 +144,8 @@ def standard_observers(run: RunState, out, monitor, keep_shapes: bool, restart, 
         writer = ResultsWriter(out, problem.comm, problem, scene.output.vtk, markers=len(scene.output.markers),
                                resume_after=(restart[1][-1]["step"], restart[0]["time"]) if restart else None,
                                run_record=run_record)
-        observers.append(ResultsWriterObserver(writer, centerline, scene.output.every))
+        summary_every = scene.output.checkpoint_every if dynamic else scene.output.every
+        observers.append(ResultsWriterObserver(writer, centerline, scene.output.every, summary_every))
     if dynamic:
         observers.append(CheckpointObserver(None if out is None else Path(out), scene.output.checkpoint_every))
     return observers

@@ -18,6 +18,11 @@ class RunInterrupted(Exception):
         self.signal_name = signal_name
 
 
+class ResultsUnwritable(Exception):
+    """A results file that a rank could not write (a full disk, a directory removed under the run): every
+    rank stops at the same step on it."""
+
+
 class _Request:
     signal_name: str | None = None
 
@@ -49,15 +54,18 @@ def stop_on_signals():
 
 class StopObserver:
     """Last of a run's observers: after each converged step, the ranks agree on whether any was asked to stop,
-    and if so a dynamic run's checkpoint is written and the run stops there."""
+    and if so a dynamic run's checkpoint is written and the run stops there; or whether any could not write
+    its results, and then the run stops there as failed."""
 
     def __init__(self, checkpoints=None):
         self.checkpoints = checkpoints  # a CheckpointObserver, or None
 
     def on_step(self, run) -> None:
-        asked = REQUEST.signal_name or ""
-        names = run.problem.comm.allgather(asked)
-        asked = next((name for name in names if name), "")
+        pending = run.problem.comm.allgather((REQUEST.signal_name or "", run.output_error or ""))
+        unwritable = next((error for _, error in pending if error), "")
+        if unwritable:
+            raise ResultsUnwritable(unwritable)
+        asked = next((name for name, _ in pending if name), "")
         if asked:
             if self.checkpoints is not None:
                 self.checkpoints.write(run)
@@ -67,4 +75,4 @@ class StopObserver:
         pass
 
 
-__all__ = ["REQUEST", "RunInterrupted", "StopObserver", "stop_on_signals"]
+__all__ = ["REQUEST", "ResultsUnwritable", "RunInterrupted", "StopObserver", "stop_on_signals"]

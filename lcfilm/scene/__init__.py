@@ -8,6 +8,7 @@ from .errors import SceneError
 from .geometry import Geometry, Thickness
 from .loads import Contact, Dynamics, Gravity
 from .material import Material, Ply, Table, read_csv_columns
+from .overrides import apply_overrides, parse_assignment, parse_value, to_literal
 from .scene import (
     FIDELITIES,
     MODEL_KINDS,
@@ -26,4 +27,5 @@ from .temperature import Temperature
 
 __all__ = ["Contact", "Director", "Dynamics", "FIDELITIES", "Geometry", "Gravity", "InPlane", "MODEL_KINDS",
            "Material", "Model", "Output", "PICTURE_FIELDS", "Ply", "Scene", "SceneError", "Solver", "Supports",
-           "Table", "Temperature", "Thickness", "describe", "read_csv_columns", "scene_from_dict"]
+           "Table", "Temperature", "Thickness", "apply_overrides", "describe", "parse_assignment", "parse_value",
+           "read_csv_columns", "scene_from_dict", "to_literal"]

@@ -26,6 +26,7 @@ from .errors import SceneError, check_keys, finite, point, positive, require
 from .geometry import Geometry, Thickness, geometry_from_dict
 from .loads import Contact, Dynamics, Gravity, contact_from_dict, dynamics_from_dict, gravity_from_dict
 from .material import Material, Ply, Table, layers_from_list, material_from_dict, read_csv_columns
+from .overrides import Overrides, apply_overrides, naming_override, override_pairs
 from .temperature import Temperature, temperature_from_dict
 
 try:
@@ -114,8 +115,12 @@ class Model:
     degree: int | None = None
     cell: str = "hexahedron"
     quadrature_degree: int | None = None
+    # The section's strain across the width: auto (by w² / (R h), plan.section), plane-stress or plane-strain.
+    across: str = "auto"
 
     def __post_init__(self):
+        require(self.across in ("auto", "plane-stress", "plane-strain"), "model.across",
+                f"expected 'auto', 'plane-stress' or 'plane-strain', got {self.across!r}")
         require(self.fidelity in FIDELITIES, "model.fidelity",
                  f"expected one of {', '.join(FIDELITIES)}, got {self.fidelity!r}")
         require(self.kind in MODEL_KINDS, "model.kind", f"expected one of {', '.join(MODEL_KINDS)}, got {self.kind!r}")
@@ -309,7 +314,10 @@ class Scene:
         return ply.material if ply.material is not None else self.material
 
     @classmethod
-    def from_toml(cls, filename: str | Path) -> Scene:
+    def from_toml(cls, filename: str | Path, overrides: Overrides | None = None) -> Scene:
+        """The scene a file describes; ``overrides`` change its keys first (``{"temperature.plate": 80}``, or
+        ``["temperature.plate=80"]`` as on the command line: see ``lcfilm.scene.overrides``), and the result is
+        validated as the file is, an error naming the override that set the value."""
         filename = Path(filename)
         try:
             text = filename.read_text(encoding="utf-8-sig")  # a byte-order mark, as some editors write, is read
@@ -323,7 +331,14 @@ class Scene:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as error:
             raise SceneError("", f"{filename.name}: TOML syntax error: {error}") from None
-        return scene_from_dict(data, base=filename.parent)
+        if overrides is None:
+            return scene_from_dict(data, base=filename.parent)
+        pairs = override_pairs(overrides)
+        data = apply_overrides(data, pairs)
+        try:
+            return scene_from_dict(data, base=filename.parent)
+        except SceneError as error:
+            raise naming_override(error, pairs) from None
 
 
 # --------------------------------------------------------------------------- dict → dataclasses

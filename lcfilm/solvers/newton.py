@@ -48,7 +48,17 @@ KRYLOV_REFRESH = 20
 KRYLOV_MIN_DOFS = 3000
 
 
-def direct_solver_package() -> str:
+# Below this many DOFs a serial run factorises with PETSc's own LU: MUMPS's set-up per factorisation dominates
+# there. Measured on the hot-plate triangle's section (740 DOFs, 0.1 s of film time, 1 rank): 26 ms a step
+# against 37 ms with MUMPS, the same steps and Newton counts.
+SMALL_DIRECT_DOFS = 3000
+
+
+def direct_solver_package(ranks: int = 2, dofs: int | None = None) -> str:
+    """The LU package of lcfilm's direct solves: PETSc's own for a small serial system, else MUMPS (or another
+    parallel one PETSc has)."""
+    if ranks == 1 and dofs is not None and dofs < SMALL_DIRECT_DOFS:
+        return "petsc"
     for package in ("mumps", "superlu_dist", "superlu"):
         if PETSc.Sys.hasExternalPackage(package):
             return package
@@ -165,7 +175,7 @@ class NewtonSolver:
             "snes_max_funcs": 10 * settings.max_iterations + 10,
             "ksp_type": "preonly",
             "pc_type": "lu",
-            "pc_factor_mat_solver_type": direct_solver_package(),
+            "pc_factor_mat_solver_type": direct_solver_package(problem.comm.size, dofs),
         }
         if defaults["pc_factor_mat_solver_type"] == "mumps":
             defaults["mat_mumps_icntl_14"] = 80  # workspace headroom for large 3D factorisations
