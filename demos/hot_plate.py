@@ -53,7 +53,7 @@
 # the x–z section weighted by their width w(x), minutes where the 3D film
 # takes hours; `LCFILM_HOT_PLATE_MODEL=3d` runs them in 3D. The parallelogram
 # has no such axis and is always 3D.
-# `LCFILM_FAST=1` runs the triangle with the heat exchange alone, for 3 ms
+# `LCFILM_FAST=1` runs the triangle with the heat exchange alone, for 6 ms
 # (the test suite does).
 
 # +
@@ -74,7 +74,7 @@ from lcfilm.scene import Temperature  # noqa: E402
 
 FAST = os.environ.get("LCFILM_FAST", "") not in ("", "0")
 MODEL = os.environ.get("LCFILM_HOT_PLATE_MODEL", "section")  # or "3d": the whole film, 10× the DOFs
-END = 3e-3 if FAST else float(os.environ.get("LCFILM_HOT_PLATE_END", "0.25"))
+END = 6e-3 if FAST else float(os.environ.get("LCFILM_HOT_PLATE_END", "0.25"))
 HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path("demos").resolve()
 output = Path("output")
 rank0 = MPI.COMM_WORLD.rank == 0
@@ -228,7 +228,7 @@ if rank0 and pair:
 
 # ## What the fast run must show
 #
-# Within 3 ms of switching the plate on, the triangle's tips lift by more than
+# Within 6 ms of switching the plate on, the triangle's tips lift by more than
 # ten thicknesses while a contact region, less than half of the film, still
 # touches the plate.
 

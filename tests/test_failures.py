@@ -144,7 +144,8 @@ def test_outlines_a_mesh_cannot_take_are_refused_naming_the_key(ranks, write_sce
     fails(cli("check", str(rectangle), ranks=ranks), 2, "geometry.vertices", "polygon")
     angles = np.linspace(0.0, 2.0 * np.pi, 20000, endpoint=False)
     round_outline = ", ".join(f"[{10 * np.cos(a):.9f}, {10 * np.sin(a):.9f}]" for a in angles)
-    many = write_scene(_scene_text(f'shape = "polygon"\nvertices = [{round_outline}]'), "many.toml")
+    # In 3D (the section would not mesh the outline: it needs only the width along x, and takes it).
+    many = write_scene(_scene_text(f'shape = "polygon"\nvertices = [{round_outline}]', 'kind = "3d"'), "many.toml")
     tick = time.monotonic()
     fails(cli("check", str(many), ranks=ranks), 2, "geometry.vertices", "too many vertices", "disk")
     assert time.monotonic() - tick < 60.0  # seconds, not minutes (the crossing check is gridded)

@@ -105,3 +105,18 @@ def test_ufl_stress_equals_numpy_stress():
     f = dolfinx.fem.Function(V)
     _compat.interpolate_expression(f, expr)
     assert np.allclose(f.x.array[:9].reshape(3, 3), stress_numpy(e, np.outer(n, n), c), rtol=1e-12)
+
+
+def test_the_closed_form_coefficients_match_the_inverted_compliance():
+    """``coefficients_array`` (closed form, what every cell's material is set from) against ``coefficients``
+    (the 6 × 6 compliance inverted), over moduli ratios of 1e-3 to 1e3 and Poisson ratios up to 0.49."""
+    from lcfilm.plan.material import coefficients_array
+
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        E1, E2 = 10.0 ** rng.uniform(-1.5, 1.5, 2)
+        nu12, nu23 = rng.uniform(0.0, 0.49, 2)
+        G12 = 10.0 ** rng.uniform(-1.5, 1.5)
+        exact = np.array(coefficients(E1, E2, nu12, nu23, G12).as_tuple())
+        closed = coefficients_array(E1, E2, nu12, nu23, G12)[0]
+        assert closed == pytest.approx(exact, rel=1e-9, abs=1e-12 * abs(exact).max())

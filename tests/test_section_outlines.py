@@ -4,6 +4,8 @@ cantilever's sag under its own weight (a third of the rectangle's), the weight; 
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 import tomllib
@@ -110,3 +112,43 @@ def test_check_says_why_a_parallelogram_stays_3d(write_scene):
     assert auto.returncode == 0, auto.stderr
     assert "model: 3d" in auto.stdout and "section: not allowed: geometry.vertices are not mirror-symmetric" \
         in auto.stdout
+
+
+def test_the_state_across_the_width_agrees_with_the_3d_film():
+    """E∥/E⊥ = 100, ν = 0.3: a homeotropic/planar bilayer 20 × 5 mm, 40 µm, heated by 10 K curls to R ≈ 53 mm,
+    where plane stress and plane strain part by 8 %. At w² / (R h) = 12 the 3D film is still in plane stress
+    (its edge zones, ~√(R h) = 1.5 mm each, span the width); the section's auto state must say so. (Measured
+    on the 3D film at fast: R 52.86 mm at w = 5 mm, 51.12 at 10 (w²/(R h) = 49: 42 % of the way to plane
+    strain's 48.74), hence the switch at 50.)"""
+    from dataclasses import replace
+
+    from lcfilm.scene import Material, Thickness
+    from lcfilm.validation import bilayer_case
+
+    material = Material(E_parallel=1000.0, E_perpendicular=10.0, nu_parallel=0.3, nu_perpendicular=0.3)
+    case = bilayer_case("anisotropic", 1.0, delta_T=10.0, thickness=Thickness(kind="uniform", value=0.04))
+    base = replace(case.scene, material=material, layers=tuple(replace(p, material=None) for p in case.scene.layers))
+    assert (base.geometry.length, base.geometry.width) == (20.0, 5.0)
+    radius = {}
+    for kind, across in (("3d", "auto"), ("section", "auto"), ("section", "plane-strain")):
+        scene = replace(base, model=replace(base.model, kind=kind, across=across, fidelity="fast"))
+        result = solve(scene)
+        assert result.completed, result.message
+        radius[kind, across] = 1.0 / result.final["mean_curvature"]
+        if (kind, across) == ("section", "auto"):
+            assert result.discretisation["section_state"] == "plane stress"
+    assert radius["section", "auto"] == pytest.approx(radius["3d", "auto"], rel=0.005)
+    assert radius["section", "plane-strain"] < 0.95 * radius["3d", "auto"]  # the wrong state is 8 % off
+
+
+def test_the_weighted_section_gives_the_same_answer_on_two_ranks(write_scene, tmp_path):
+    scene_file = write_scene(SAGGING.format(shape="triangle", outline=TRIANGLE))
+    finals = []
+    for ranks in (0, 2):
+        out = tmp_path / f"ranks{ranks}"
+        completed = run_cli("run", str(scene_file), "--out", str(out), mpi=ranks)
+        assert completed.returncode == 0, completed.stderr[-2000:]
+        finals.append(json.loads((out / "summary.json").read_text())["final"])
+    serial, parallel = finals
+    assert parallel["tip"] == pytest.approx(serial["tip"], rel=0, abs=1e-9)
+    assert parallel["weight"] == pytest.approx(serial["weight"], rel=1e-12)

@@ -59,6 +59,7 @@ class MaterialFields:
         self.N.x.scatter_forward()
         names = MATERIAL_FIELDS + STRESS_EIGENSTRAIN + RATES
         self.functions = {name: dolfinx.fem.Function(Q, name=name) for name in names}
+        self._recent: dict[tuple, np.ndarray] = {}  # temperatures (ndim, bytes) → values, the last four
         self.ply_id = self.cell_function("ply", cells.ply_index.astype(float))
         self.density = self.cell_function("density", cells.per_ply([scene.ply_material(i).density
                                                                      for i in range(len(scene.plies))]))
@@ -71,7 +72,16 @@ class MaterialFields:
         return function
 
     def values(self, T) -> np.ndarray:
-        """(λ, μT, μL, a, b, ε∥, ε⊥) per local cell at T: one temperature, or one per local cell."""
+        """(λ, μT, μL, a, b, ε∥, ε⊥) per local cell at T: one temperature, or one per local cell. The last few
+        are kept: a time step sets the same temperatures at each Newton iteration (the mixed Newton's stress)."""
+        key = (np.ndim(T), np.asarray(T, dtype=float).tobytes())
+        if key not in self._recent:
+            if len(self._recent) >= 4:
+                self._recent.pop(next(iter(self._recent)))
+            self._recent[key] = self._values(T)
+        return self._recent[key]
+
+    def _values(self, T) -> np.ndarray:
         plies = len(self.scene.plies)
         ply_index = self.cells.ply_index
         if np.ndim(T) == 0:

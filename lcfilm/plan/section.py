@@ -9,7 +9,7 @@ every cell and its weight exact.
 
 Across the width a strip bends in plane stress while it is narrow, and in plane strain (its cut held
 straight, as in a plate) once w² ≫ R h (Searle's parameter: the edge zones where the anticlastic curvature
-lives are √(R h) wide). ``section_state`` chooses by that ratio.
+lives are a few √(R h) wide). ``section_state`` chooses by that ratio, from the natural curvature.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-SEARLE_PLANE_STRAIN = 4.0  # w² / (R h) above which (w > 2 √(R h): the edge zones no longer meet) plane strain
+SEARLE_PLANE_STRAIN = 50.0  # w² / (R h) above which the section bends in plane strain (see section_state)
 
 
 @dataclass(frozen=True)
@@ -42,13 +42,13 @@ class SectionStrip:
                    for _, _, wl, wr in self.slabs)
 
     def chord(self, x) -> np.ndarray:
-        """w(x) (the right-hand limit at a slab's edge)."""
+        """w(x) (the right-hand limit at a slab's edge; 0 outside the outline)."""
         x = np.asarray(x, dtype=float)
-        w = np.zeros_like(x)
-        for a, b, wa, wb in self.slabs:
-            inside = (x >= a) & (x <= b)
-            w[inside] = wa + (wb - wa) * (x[inside] - a) / (b - a)
-        return w
+        slabs = np.array(self.slabs)
+        k = np.clip(np.searchsorted(slabs[:, 0], x, side="right") - 1, 0, len(slabs) - 1)
+        a, b, wa, wb = slabs[k].T
+        w = wa + (wb - wa) * (x - a) / (b - a)
+        return np.where((x >= self.start) & (x <= self.start + self.length), w, 0.0)
 
     def nodes(self, size: float) -> np.ndarray:
         """The section mesh's nodes along x, cells of at most ``size``: each slab cut into equal cells, so that w
@@ -62,40 +62,48 @@ class SectionStrip:
 
 
 def section_strip(geometry) -> SectionStrip:
-    """The strip of a rectangle, or of a polygon mirror-symmetric about y = 0 (``plan.models`` checks that)."""
+    """The strip of a rectangle, or of a polygon mirror-symmetric about y = 0 (``plan.models`` checks that).
+
+    A polygon's cut length is the sum over its edges of ± their y at x (+ along the outline's upper side,
+    − along its lower): each edge adds a linear function over its x-range, accumulated over the slabs
+    between the vertices' x in n log n (a 20 000-vertex outline in milliseconds)."""
     if geometry.shape == "rectangle":
         w = geometry.width
         return SectionStrip(0.0, geometry.length, w, ((0.0, geometry.length, w, w),))
-    vertices = np.asarray(geometry.vertices, dtype=float)
-    xs = np.unique(vertices[:, 0])
-    slabs = []
-    for a, b in zip(xs[:-1], xs[1:]):
-        eps = 1e-9 * (b - a)
-        slabs.append((float(a), float(b), _cut_length(vertices, a + eps), _cut_length(vertices, b - eps)))
-    # The cut lengths one ε inside a slab, extrapolated to its edges (w is linear there).
-    exact = []
-    for a, b, wa, wb in slabs:
-        eps = 1e-9 * (b - a)
-        slope = (wb - wa) / (b - a - 2 * eps)
-        exact.append((a, b, wa - slope * eps, wb + slope * eps))
-    width = max(max(wa, wb) for _, _, wa, wb in exact)
-    return SectionStrip(float(xs[0]), float(xs[-1] - xs[0]), float(width), tuple(exact))
-
-
-def _cut_length(vertices: np.ndarray, x: float) -> float:
-    """Length of the polygon's cut by the line X = x (not through a vertex): the crossings' y, paired."""
-    p, q = vertices, np.roll(vertices, -1, axis=0)
-    crosses = (np.minimum(p[:, 0], q[:, 0]) < x) & (np.maximum(p[:, 0], q[:, 0]) > x)
-    a, b = p[crosses], q[crosses]
-    y = np.sort(a[:, 1] + (b[:, 1] - a[:, 1]) * (x - a[:, 0]) / (b[:, 0] - a[:, 0]))
-    return float(np.sum(y[1::2] - y[0::2]))
+    p = np.asarray(geometry.vertices, dtype=float)
+    q = np.roll(p, -1, axis=0)
+    orientation = np.sign(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))  # + counter-clockwise
+    xs = np.unique(p[:, 0])
+    dx = q[:, 0] - p[:, 0]
+    edges = dx != 0.0
+    p, q, dx = p[edges], q[edges], dx[edges]
+    slope = (q[:, 1] - p[:, 1]) / dx
+    side = -np.sign(dx) * orientation  # +1 on the upper side, −1 on the lower
+    # Each edge: side × (y0 + slope (x − x0)) = c0 + c1 x, over [min x, max x].
+    c0, c1 = side * (p[:, 1] - slope * p[:, 0]), side * slope
+    first = np.searchsorted(xs, np.minimum(p[:, 0], q[:, 0]))
+    last = np.searchsorted(xs, np.maximum(p[:, 0], q[:, 0]))
+    totals = np.zeros((len(xs), 2))
+    np.add.at(totals, first, np.column_stack([c0, c1]))
+    np.add.at(totals, last, -np.column_stack([c0, c1]))
+    per_slab = np.cumsum(totals, axis=0)[:-1]  # slab k: [xs[k], xs[k + 1]]
+    a, b = xs[:-1], xs[1:]
+    wa, wb = per_slab[:, 0] + per_slab[:, 1] * a, per_slab[:, 0] + per_slab[:, 1] * b
+    slabs = tuple((float(x0), float(x1), float(w0), float(w1)) for x0, x1, w0, w1 in zip(a, b, wa, wb))
+    return SectionStrip(float(xs[0]), float(xs[-1] - xs[0]), float(max(wa.max(), wb.max())), slabs)
 
 
 def section_state(width: float, curvature: float, thickness: float) -> tuple[str, str]:
-    """("plane stress" | "plane strain", why) for a strip ``width`` wide bending to ``curvature`` (1/mm)."""
+    """("plane stress" | "plane strain", why) for a strip ``width`` wide bending to ``curvature`` (1/mm).
+
+    By Searle's parameter β = w² / (R h): the edge zones where a free plate's anticlastic curvature lives are
+    a few √(R h) wide, and the cut stays straight only between them. Measured on the 3D film (a 20 mm,
+    40 µm bilayer with E∥/E⊥ = 100 and ν = 0.3, whose two states part by 8 %): at β = 12 it bends as in
+    plane stress (0.0 % of the way to plane strain), at β = 49 42 % of the way; the switch is at 50."""
     searle = width**2 * curvature / thickness
+    zone = np.sqrt(thickness / curvature) if curvature > 0 else float("inf")
     if searle > SEARLE_PLANE_STRAIN:
-        return "plane strain", (f"w²/(R h) = {searle:.3g} > {SEARLE_PLANE_STRAIN:g}: wider than the √(R h) = "
-                                f"{np.sqrt(thickness / curvature):.3g} mm edge zones, its cut stays straight")
-    return "plane stress", (f"w²/(R h) = {searle:.3g} ≤ {SEARLE_PLANE_STRAIN:g}: a narrow strip, free across its "
-                            "width")
+        return "plane strain", (f"w²/(R h) = {searle:.3g} > {SEARLE_PLANE_STRAIN:g}: {width:.3g} mm wide, far "
+                                f"wider than √(R h) = {zone:.3g} mm, its cut stays straight")
+    return "plane stress", (f"w²/(R h) = {searle:.3g} ≤ {SEARLE_PLANE_STRAIN:g}: its edge zones (√(R h) = "
+                            f"{zone:.3g} mm) span its {width:.3g} mm width, free across it")

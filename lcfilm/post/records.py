@@ -20,7 +20,7 @@ def read_appended(path: Path) -> list[dict]:
     out."""
     try:
         text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
+    except (OSError, UnicodeDecodeError):  # none written yet (or not a results directory)
         return []
     records = []
     for line in text.splitlines(keepends=True):
