@@ -156,8 +156,31 @@ def test_energy_is_conserved_without_dissipation(vibration):
     # Drift over ten periods relative to the energy that swings between kinetic and elastic.
     assert np.abs(total - total[0]).max() < 5e-3 * kinetic
     assert vibration.dynamics["energy_growth"] < 1e-3
+    # The energy balance over the run, the 0.1 K ramp included: the thermal strains' work is the mechanical
+    # energy's change (measured: 1e-6 of it over three periods; the energy-momentum step is exact at ρ∞ = 1).
+    balance = vibration.dynamics["energy_balance"]
+    assert balance["thermal_work"] > 0 and balance["damping_loss"] == 0.0
+    assert abs(balance["numerical_dissipation_share"]) < 1e-4
     # At ρ∞ = 1 the step error estimate is reported, not used (the undamped membrane modes would rule it).
     assert vibration.dynamics["step_error_controlled"] is False and vibration.dynamics["largest_step_error_mm"] > 0
+
+
+@pytest.mark.parametrize("rho_infinity", [1.0, 0.8])
+def test_the_energy_balance_books_the_damping(rho_infinity):
+    """Mass and stiffness damping: the thermal work is the mechanical energy's change plus the damping's loss, to
+    1e-6 at ρ∞ = 1 (measured: 5e-9); at ρ∞ = 0.8 generalized-α dissipates as well, and the balance says how
+    much (positive, and small for a motion its steps resolve)."""
+    text = (VIBRATING.replace("rho_infinity = 1.0", f"rho_infinity = {rho_infinity}\ndamping = {{ mass = 30.0, "
+                              "stiffness = 1.0e-5 }").replace('"balanced"', '"fast"')
+            .replace(f"end_time = {10.25 * PERIOD}", f"end_time = {2 * PERIOD}"))
+    result = solve(_scene(text))
+    assert result.completed, result.message
+    balance = result.dynamics["energy_balance"]
+    assert balance["damping_loss"] > 0.3 * balance["thermal_work"] > 0
+    if rho_infinity == 1.0:
+        assert abs(balance["numerical_dissipation_share"]) < 1e-6
+    else:
+        assert 0.0 < balance["numerical_dissipation_share"] < 0.1
 
 
 def test_dropped_strip_never_passes_through_the_plate_nor_gains_energy():
@@ -281,15 +304,20 @@ def test_friction_slides_or_sticks_as_coulomb_says(write_scene, tmp_path):
     the plate's penalty has taken up the weight (measured: 1e-5). Sticking (μ = 0.6): the regularised law's
     creep, slip rate v_ε r/√(1 − r²) with r = tan θ / μ, where the traction μ p ṡ/√(ṡ² + v_ε²) balances the
     weight's pull (measured: −0.3 %)."""
-    motion = {}
+    motion, balances = {}, {}
     for mu in (0.0, 0.3, 0.6):
         result = solve(scene_from_dict(tomllib.loads(ON_THE_INCLINE.format(mu=mu))))
         assert result.completed, result.message
+        balances[mu] = result.dynamics["energy_balance"]
         t = np.array([s["time"] for s in result.steps])
         motion[mu] = t, np.array([s["markers"][0][0] - 5.0 for s in result.steps])
     for mu in (0.0, 0.3):
         t, x = motion[mu]
         late = t >= 0.5 * t[-1]
+        if mu > 0:  # the weight's work goes to the film's motion and to friction (the contact's own ledger: 1e-2)
+            balance = balances[mu]
+            assert balance["friction_loss"] > 0.1 * abs(balance["change_in_mechanical_energy"])
+            assert abs(balance["numerical_dissipation_share"]) < 1e-2
         acceleration = 2.0 * np.polyfit(t[late], x[late], 2)[0]
         assert acceleration == pytest.approx(9810.0 * (math.sin(TILT) - mu * math.cos(TILT)), rel=5e-3)
     t, x = motion[0.6]

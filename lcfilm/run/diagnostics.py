@@ -10,6 +10,7 @@ import numpy as np
 
 from ..post.metrics import MidSurface, describe_shape
 from ..post.motion import describe_motion
+from ..solvers.energy import energy_balance
 from .result import Result
 
 logger = logging.getLogger(__name__)
@@ -70,7 +71,7 @@ def penetration_warning(result: Result) -> None:
 
 def energy_warning(result: Result) -> None:
     growth = energy_growth(result.steps)
-    result.dynamics = {"energy_growth": growth}
+    result.dynamics = {"energy_growth": growth, "energy_balance": energy_balance(result.steps)}
     if growth > ENERGY_GROWTH_BOUND:
         message = (f"the total energy grew by {growth:.3g} of the run's largest energy while the temperature held "
                    f"still (bound {ENERGY_GROWTH_BOUND:g}): take dynamics.rho_infinity = 1 or smaller steps")

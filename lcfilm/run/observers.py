@@ -18,6 +18,7 @@ from typing import Any, Protocol
 from mpi4py import MPI
 
 from ..post.metrics import Centerline, CenterlineShape, Markers, centerline_self_contact
+from ..solvers.energy import EnergyLedger
 from ..solvers.step_control import StepOutcome
 from . import checkpoint
 from .output import ResultsWriter
@@ -258,6 +259,8 @@ def step_record(step: int, outcome: StepOutcome | None, problem, shape: Centerli
     if problem.inertia is not None:
         record["total_energy"] = record["energy"] + sum(record.get(k, 0.0) for k in (
             "kinetic_energy", "gravity_energy", "contact_energy"))
+        record.update(outcome.energy if outcome is not None and outcome.energy else
+                      dict.fromkeys(EnergyLedger.KEYS, 0.0))
     return record
 
 

@@ -155,6 +155,7 @@ def resumed_from(run: RunState) -> None:
     """A resumed run's step records so far, and where it goes on from (its state is restored in ``start``)."""
     state, steps = run.restart
     run.result.steps = steps
+    run.stepper.ledger.restore(steps[-1])  # the energy totals at the checkpoint
     run.result.resumed = {"step": len(steps) - 1, "time": run.stepper.time, "wall_time_s": state["wall_time_s"]}
     run.result.shape = run.centerline.shape(run.problem.u)
     logger.info("resuming from step %d, t = %.6g s", len(steps) - 1, run.stepper.time)

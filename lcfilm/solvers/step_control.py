@@ -82,6 +82,7 @@ class StepOutcome:
     arc_length: float = 0.0  # along the path, in K-equivalent units (arc-length continuation)
     load_factor: float = 1.0  # the share of the static loads (gravity) applied
     time: float = 0.0  # physical time of a dynamic run (s)
+    energy: dict | None = None  # a dynamic run's running energy totals (solvers.energy.EnergyLedger)
 
 
 @dataclass

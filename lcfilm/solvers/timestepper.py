@@ -43,6 +43,7 @@ from petsc4py import PETSc
 
 from .. import _compat
 from ..fem.problem import FilmProblem
+from .energy import EnergyLedger
 from .newton import NewtonSolver, direct_solver_package
 from .step_control import GROWTH, ContinuationResult, StepOutcome, StepSize, finite
 
@@ -85,6 +86,7 @@ class TimeStepper:
         self.error_counts = self.settings.rho_infinity < 1.0
         self.adaptive = self.settings.largest_step > self.settings.time_step
         self.error_controlled = self.adaptive and self.error_counts
+        self.ledger = EnergyLedger(problem)  # the mechanical energy balance (solvers.energy)
         if self.error_controlled:  # Newton solves for the mid-point w, whose update is (1 − αf) that of u_{n+1}
             solver.hold_updates_to(NEWTON_UPDATE * self.error_tolerance * (1.0 - self.inertia.parameters["alpha_f"]))
 
@@ -208,6 +210,7 @@ class TimeStepper:
             problem.set_temperature(problem.thermal.at(self.time + (1.0 - af) * dt))
             u.x.array[:] = u_n.x.array + (1.0 - af) * dt * v_n.x.array
             u.x.scatter_forward()
+            T_step = problem.thermal.state
             tick = time.perf_counter()
             try:
                 report = self.solver.solve(T_start, base=u_n)
@@ -218,6 +221,8 @@ class TimeStepper:
                 raise
             elapsed = time.perf_counter() - tick
             if report.converged and finite(problem.u, problem.comm):
+                self.ledger.losses(dt)  # at the balance point, before the state moves on
+                u_start = u_n.x.array.copy()
                 w = u.x.array
                 u_new = (w - af * u_n.x.array) / (1.0 - af)
                 a_new = ((u_new - u_n.x.array - dt * v_n.x.array) / (beta * dt**2)
@@ -233,8 +238,9 @@ class TimeStepper:
                 if problem.thermal.heat is not None:
                     problem.thermal.advance_heat(dt, self.time)
                 self._set_time(self.time)
+                self.ledger.thermal_work(u_start, T_start, T_step, problem.thermal.state)
                 outcome = StepOutcome(temperature=problem.temperature, newton_iterations=report.iterations,
-                                      step=dt, wall_time_s=elapsed, time=self.time)
+                                      step=dt, wall_time_s=elapsed, time=self.time, energy=self.ledger.record())
                 result.steps.append(outcome)
                 # Adapted before the step is reported: a checkpoint written there holds the next step size.
                 self.step = self._next_step(dt, report.iterations, target_iterations, error)

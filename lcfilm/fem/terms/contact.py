@@ -144,6 +144,14 @@ class PlateContact:
             return normal
         return normal + ufl.derivative(self._friction_residual(), self.c.u, self.c.du)
 
+    def power(self) -> dict:
+        """Friction's power at a converged step: μ k f(p) |ṡ|² / √(|ṡ|² + v_ε²) (solvers.energy)."""
+        if self.friction == 0.0 or self.c.u_previous is None:
+            return {}
+        rate = self._slip_rate()
+        slip = ufl.dot(rate, rate) / ufl.sqrt(ufl.dot(rate, rate) + self.slip_speed**2)
+        return {"friction_power": self.c.energy_factor * self.friction * self.pressure() * slip * self.c.ds}
+
     def energies(self) -> dict:
         return {"contact_energy": self.c.energy_factor * self._potential() * self.c.ds}
 

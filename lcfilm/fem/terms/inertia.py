@@ -103,6 +103,16 @@ class Inertia:
             form = form + self.stiffness_damping * self.shift_v * self._material_stiffness(c.du)
         return form
 
+    def power(self) -> dict:
+        """The damping's power at a converged step (its mid-point velocity): C v_mid · v_mid (solvers.energy)."""
+        c, v = self.c, self.v_mid
+        power = self.mass_damping * self._mass(v, v)
+        if self.stiffness_damping:
+            H = c.grad(c.u)
+            Hv = green_lagrange_variation(H, c.grad(v))
+            power = power + self.stiffness_damping * ufl.inner(c.stress(Hv), Hv) * c.dx
+        return {"damping_power": c.energy_factor * power} if (self.mass_damping or self.stiffness_damping) else {}
+
     def energies(self) -> dict:
         # Kinetic energy of the state the step ends on (v_n once the step has been accepted).
         return {"kinetic_energy": 0.5 * self.c.energy_factor * self._mass(self.v_n, self.v_n)}
