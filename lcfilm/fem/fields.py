@@ -78,7 +78,9 @@ class MaterialFields:
         if key not in self._recent:
             if len(self._recent) >= 4:
                 self._recent.pop(next(iter(self._recent)))
-            self._recent[key] = self._values(T)
+            values = self._values(T)
+            values.setflags(write=False)  # shared by every caller
+            self._recent[key] = values
         return self._recent[key]
 
     def _values(self, T) -> np.ndarray:

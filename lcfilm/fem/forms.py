@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import dolfinx.mesh
 import numpy as np
 import ufl
+from ufl.core.expr import Expr
 
 from .constitutive import ConstitutiveModel, stress
 from .fields import MATERIAL_FIELDS
@@ -103,13 +104,20 @@ class WeightedMeasure(ufl.Measure):
         return cls(measure.integral_type(), domain=measure.ufl_domain(), subdomain_id=measure.subdomain_id(),
                    metadata=measure.metadata(), subdomain_data=measure.subdomain_data(), weight=weight)
 
-    def reconstruct(self, **kwargs):
-        return WeightedMeasure.of(super().reconstruct(**kwargs), self.weight)
+    def reconstruct(self, *args, **kwargs):
+        return WeightedMeasure.of(super().reconstruct(*args, **kwargs), self.weight)
+
+    def _plain(self) -> ufl.Measure:
+        return ufl.Measure(self.integral_type(), domain=self.ufl_domain(), subdomain_id=self.subdomain_id(),
+                           metadata=self.metadata(), subdomain_data=self.subdomain_data())
 
     def __rmul__(self, integrand):
         if isinstance(integrand, (int, float)):
             integrand = ufl.as_ufl(integrand)
-        return super().__rmul__(self.weight * integrand)
+        if not isinstance(integrand, Expr):
+            return NotImplemented
+        # The plain measure integrates (a tuple of subdomains, too): the weight enters once.
+        return self._plain().__rmul__(self.weight * integrand)
 
 
 def surface_measure(mesh, kin, quadrature_degree: int, lobatto: bool) -> ufl.Measure:

@@ -43,7 +43,7 @@ def slenderness(scene: Scene, model: str) -> float:
         span = g.length if model == "section" else max(g.length, g.width)
     elif g.shape == "polygon":
         v = np.array(g.vertices)
-        span = float(np.ptp(v, axis=0).max())
+        span = float(np.ptp(v[:, 0]) if model == "section" else np.ptp(v, axis=0).max())
     else:
         span = 2.0 * g.radius
     return span / g.thickness.minimum()

@@ -163,7 +163,7 @@ def dofs_estimate(scene: Scene, disc: Discretisation) -> int:
     geometry = scene.geometry
     share = 0.5 if disc.model == "half" else 1.0
     if disc.model == "section":
-        nx = max(1, math.ceil(section_strip(geometry).length / disc.size - 1e-9))
+        nx = len(section_strip(geometry).nodes(disc.size)) - 1
         return 2 * (disc.degree * nx + 1) * (disc.degree * layers + 1)
     nx = max(1, math.ceil(geometry.length / disc.size - 1e-9))
     if geometry.shape == "rectangle" and disc.cell == "hexahedron":

@@ -71,6 +71,15 @@ def section_strip(geometry) -> SectionStrip:
         w = geometry.width
         return SectionStrip(0.0, geometry.length, w, ((0.0, geometry.length, w, w),))
     p = np.asarray(geometry.vertices, dtype=float)
+    # x within 1e-9 of the outline's span are one x (a mirror image within the symmetry check's tolerance, a
+    # nearly vertical edge): no sliver slab, no near-vertical edge whose huge slope spoils the sums.
+    tolerance = 1e-9 * max(float(np.ptp(p, axis=0).max()), 1e-300)
+    order = np.argsort(p[:, 0])
+    snapped = p[order, 0].copy()
+    for k in range(1, len(snapped)):
+        if snapped[k] - snapped[k - 1] <= tolerance:
+            snapped[k] = snapped[k - 1]
+    p[order, 0] = snapped
     q = np.roll(p, -1, axis=0)
     orientation = np.sign(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))  # + counter-clockwise
     xs = np.unique(p[:, 0])
@@ -88,7 +97,8 @@ def section_strip(geometry) -> SectionStrip:
     np.add.at(totals, last, -np.column_stack([c0, c1]))
     per_slab = np.cumsum(totals, axis=0)[:-1]  # slab k: [xs[k], xs[k + 1]]
     a, b = xs[:-1], xs[1:]
-    wa, wb = per_slab[:, 0] + per_slab[:, 1] * a, per_slab[:, 0] + per_slab[:, 1] * b
+    wa = np.maximum(per_slab[:, 0] + per_slab[:, 1] * a, 0.0)  # round-off at a corner: never below nil
+    wb = np.maximum(per_slab[:, 0] + per_slab[:, 1] * b, 0.0)
     slabs = tuple((float(x0), float(x1), float(w0), float(w1)) for x0, x1, w0, w1 in zip(a, b, wa, wb))
     return SectionStrip(float(xs[0]), float(xs[-1] - xs[0]), float(max(wa.max(), wb.max())), slabs)
 

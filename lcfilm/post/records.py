@@ -23,13 +23,15 @@ def read_appended(path: Path) -> list[dict]:
     except (OSError, UnicodeDecodeError):  # none written yet (or not a results directory)
         return []
     records = []
-    for line in text.splitlines(keepends=True):
-        if not line.endswith("\n"):
-            break
+    lines = text.split("\n")  # not splitlines: a record's text may hold U+2028 and the like unescaped
+    for line in lines[:-1]:  # the last piece has no newline: none, or a line a kill cut short
         try:
-            records.append(json.loads(line))
+            record = json.loads(line)
         except ValueError:
             break
+        if not isinstance(record, dict) or "step" not in record:
+            break
+        records.append(record)
     return records
 
 

@@ -24,6 +24,7 @@ from mpi4py import MPI
 from ..post.records import STEPS_FILE, read_appended
 from ..solvers.timestepper import CheckpointError
 from .output import write_json_atomic
+from .stop import ResultsUnwritable
 
 __all__ = ["CheckpointError", "read", "recorded_fingerprint", "scene_fingerprint", "write"]
 
@@ -64,13 +65,26 @@ def write(directory: Path, comm: MPI.Comm, state: dict, index: int, scene, wall_
     already; ``wall_time_s``: what the run has cost so far (carried on by a resumed run, whose own time adds
     to it). Writing every record here would cost the square of the number of steps."""
     folder = Path(directory) / "checkpoint"
-    if comm.rank == 0:
-        folder.mkdir(parents=True, exist_ok=True)
-    comm.barrier()
+
+    def agreed(step) -> None:
+        """Run ``step`` (this rank's share of the writing); every rank raises when one could not write."""
+        try:
+            step()
+            error = ""
+        except OSError as failure:
+            error = f"the checkpoint could not be written to {folder}: {failure}"
+        failed = next((e for e in comm.allgather(error) if e), "")
+        if failed:
+            raise ResultsUnwritable(failed)
+
+    agreed(lambda: folder.mkdir(parents=True, exist_ok=True) if comm.rank == 0 else None)
     arrays = {k: state[k] for k in ARRAYS + OPTIONAL if k in state}
-    np.savez(folder / f"state-{index:06d}-rank{comm.rank}.npz", **arrays)
-    comm.barrier()  # every rank's arrays are on disk before the index points at them
-    if comm.rank == 0:
+    # Every rank's arrays are on disk before the index points at them; the previous index's go after.
+    agreed(lambda: np.savez(folder / f"state-{index:06d}-rank{comm.rank}.npz", **arrays))
+
+    def index_file() -> None:
+        if comm.rank != 0:
+            return
         meta = {"index": index, "ranks": comm.size, "time": state["time"], "time_step": state["step"],
                 "largest_step_error": state["largest_step_error"], "wall_time_s": wall_time_s,
                 "scene": scene_fingerprint(scene)}
@@ -78,7 +92,8 @@ def write(directory: Path, comm: MPI.Comm, state: dict, index: int, scene, wall_
         for old in folder.glob("state-*.npz"):
             if not old.name.startswith(f"state-{index:06d}-"):
                 os.remove(old)
-    comm.barrier()
+
+    agreed(index_file)
 
 
 def recorded_fingerprint(directory: Path) -> str | None:
@@ -120,8 +135,6 @@ def read(directory: Path, comm: MPI.Comm, scene) -> tuple[dict, list[dict]]:
     state["time"], state["step"] = meta["time"], meta["time_step"]
     state["largest_step_error"] = meta["largest_step_error"]
     state["wall_time_s"] = meta.get("wall_time_s")  # None in one written before lcfilm kept it
-    if "steps" in meta:  # written before steps.jsonl: it kept the records itself
-        return state, meta["steps"]
     steps = [record for record in read_appended(Path(directory) / STEPS_FILE) if record["step"] <= meta["index"]]
     if len(steps) != meta["index"] + 1 or [r["step"] for r in steps] != list(range(len(steps))):
         raise CheckpointError(f"{directory}: {STEPS_FILE} holds {len(steps)} whole records up to the checkpoint's "

@@ -15,7 +15,7 @@ RUN_FILE = "run.json"  # how a results directory was made: what --resume needs t
 # What a run writes into its directory (and a new run of the same scene, or --overwrite, clears): files, and
 # folders with the patterns of what lcfilm writes into them (a folder is removed once nothing else is left).
 ENTRIES = ("summary.json", "steps.jsonl", "history.csv", "centerline.csv", "film.pvd", RUN_FILE)
-ENTRY_PATTERNS = ("film_p2*.pvd", ".summary-*.json", "lcfilm-error*.log")
+ENTRY_PATTERNS = ("film_p2*.pvd", ".summary-*.json", ".steps-*.jsonl", "lcfilm-error*.log")
 FOLDERS = {"frames": ("film_*.vtu",), "pictures": ("*.png", "*.gif", "*.mp4"), "plots": ("*.png",),
            "checkpoint": ("state-*.npz", "checkpoint.json", ".summary-*.json")}
 FOLDER_PATTERNS = ("film_p2*",)  # dolfinx's VTK series folders: all of them lcfilm's

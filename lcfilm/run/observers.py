@@ -23,6 +23,7 @@ from ..solvers.step_control import StepOutcome
 from . import checkpoint
 from .output import ResultsWriter
 from .result import Result
+from .stop import ResultsUnwritable
 
 logger = logging.getLogger(__name__)
 
@@ -144,28 +145,42 @@ class ResultsWriterObserver:
         self.writer, self.centerline, self.every = writer, centerline, every
         self.summary_every = summary_every or every
         self.summary_seconds = 0.0
+        self._written = False
 
     def _frame(self, run: RunState, index: int, shape: CenterlineShape) -> None:
         problem = run.problem
         self.writer.write_centerline(index, problem.temperature, self.centerline.s, shape.position)
         self.writer.write_fields(problem.temperature, frame_label(problem))
 
-    def _summary(self, run: RunState) -> None:
+    def _summary(self, run: RunState) -> None:  # rank 0 writes
         tick = time.perf_counter()
         self.writer.write_summary(run.result.summary())
         self.summary_seconds += time.perf_counter() - tick
 
-    def on_step(self, run: RunState) -> None:
+    def _attempt(self, run: RunState, write, *args) -> None:
+        """One write; a failure (a full disk) is kept for the ranks to stop on together, not raised on one."""
         try:
-            self.writer.write_history(run.record)
-            if run.index % self.every == 0 or run.outcome is None:
-                self._frame(run, run.index, run.result.shape)
-            run.result.message = f"running: reached {where(run.problem)}"
-            due = run.index % self.summary_every == 0 and self.summary_seconds <= self.SUMMARY_SHARE * run.elapsed()
-            if run.outcome is None or due:
-                self._summary(run)
+            write(*args)
         except OSError as error:
-            run.output_error = f"the results could not be written to {self.writer.directory}: {error}"
+            run.output_error = run.output_error or f"the results could not be written to {self.writer.directory}: " \
+                f"{error}"
+
+    def on_step(self, run: RunState) -> None:
+        self._attempt(run, self.writer.write_history, run.record)  # rank 0's files
+        if run.index % self.every == 0 or run.outcome is None:
+            problem = run.problem
+            self._attempt(run, self.writer.write_centerline, run.index, problem.temperature, self.centerline.s,
+                          run.result.shape.position)
+            self._attempt(run, self.writer.write_fields, problem.temperature, frame_label(problem))  # collective
+        run.result.message = f"running: reached {where(run.problem)}"
+        due = run.index % self.summary_every == 0 and self.summary_seconds <= self.SUMMARY_SHARE * run.elapsed()
+        if run.outcome is None or due or not self._written:  # a resumed run says at once that it runs again
+            self._attempt(run, self._summary, run)
+            self._written = True
+        # The ranks agree here, before the checkpoint: a step whose files failed is not checkpointed.
+        failed = next((error for error in run.problem.comm.allgather(run.output_error or "") if error), "")
+        if failed:
+            raise ResultsUnwritable(failed)
 
     def close(self, run: RunState) -> None:
         result = run.result
@@ -174,7 +189,10 @@ class ResultsWriterObserver:
             if last % self.every != 0 and result.shape is not None:
                 self._frame(run, last, result.shape)
             self.writer.write_summary(result.summary())
-        except OSError as error:  # the ranks are past their last collective step: say so, lose nothing more
+        except OSError as error:  # the ranks are past their last collective step: the run has failed
+            result.status = "failed"
+            result.message = f"{result.message}; then the results could not be written to {self.writer.directory}: " \
+                f"{error}"
             logger.error("the results could not be written to %s: %s", self.writer.directory, error)
         finally:
             self.writer.close()

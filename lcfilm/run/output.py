@@ -157,7 +157,7 @@ class ResultsWriter:
         if not self.root:
             return
         with open(self.directory / STEPS_FILE, "a", encoding="utf-8") as handle:
-            handle.write(json.dumps(record, default=_json_default, ensure_ascii=False) + "\n")
+            handle.write(_json_line(record))
         with open(self.directory / "history.csv", "a") as handle:
             handle.write(",".join(f"{v:.10g}" if isinstance(v, float) else str(v)
                                   for v in history_row(record, self.markers)) + "\n")
@@ -206,8 +206,15 @@ def _truncate_after_step(path: Path, header: str, step: int) -> None:
 def _truncate_records_after_step(path: Path, step: int) -> None:
     """Keep the whole records of ``steps.jsonl`` up to ``step``."""
     kept = [record for record in read_appended(path) if record["step"] <= step]
-    path.write_text("".join(json.dumps(r, default=_json_default, ensure_ascii=False) + "\n" for r in kept),
-                    encoding="utf-8")
+    fd, tmp = tempfile.mkstemp(prefix=".steps-", suffix=".jsonl", dir=path.parent)
+    with os.fdopen(fd, "w", encoding="utf-8") as handle:  # replaced at once: a kill leaves the old file whole
+        handle.write("".join(_json_line(r) for r in kept))
+    os.replace(tmp, path)
+
+
+def _json_line(record: dict) -> str:
+    """A step record as one line of ``steps.jsonl``."""
+    return json.dumps(record, default=_json_default, ensure_ascii=False) + "\n"
 
 
 class FrameSeries:

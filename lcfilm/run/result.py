@@ -20,7 +20,7 @@ class Result:
     """What a run produced. ``problem`` holds the final fields (displacement, director, …)."""
 
     scene: Scene
-    status: str  # running (the summary written at every step) | completed | failed | interrupted
+    status: str  # running (the summary of the start or a checkpoint) | completed | failed | interrupted
     message: str
     dofs: int
     wall_time_s: float

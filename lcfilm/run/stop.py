@@ -54,18 +54,13 @@ def stop_on_signals():
 
 class StopObserver:
     """Last of a run's observers: after each converged step, the ranks agree on whether any was asked to stop,
-    and if so a dynamic run's checkpoint is written and the run stops there; or whether any could not write
-    its results, and then the run stops there as failed."""
+    and if so a dynamic run's checkpoint is written and the run stops there."""
 
     def __init__(self, checkpoints=None):
         self.checkpoints = checkpoints  # a CheckpointObserver, or None
 
     def on_step(self, run) -> None:
-        pending = run.problem.comm.allgather((REQUEST.signal_name or "", run.output_error or ""))
-        unwritable = next((error for _, error in pending if error), "")
-        if unwritable:
-            raise ResultsUnwritable(unwritable)
-        asked = next((name for name, _ in pending if name), "")
+        asked = next((name for name in run.problem.comm.allgather(REQUEST.signal_name or "") if name), "")
         if asked:
             if self.checkpoints is not None:
                 self.checkpoints.write(run)

@@ -129,7 +129,7 @@ class SweepPlan:
         """``sweep.json``."""
         return {"sweep": 1, "scene": str(self.scene), "fidelity": self.fidelity,
                 "vary": {key: list(values) for key, values in self.vary},
-                "overrides": dict(self.overrides),
+                "overrides": [[key, value] for key, value in self.overrides],  # in order, repeats kept
                 "rows": [{"index": row.index, "values": dict(row.values), "directory": row.directory}
                          for row in self.rows]}
 
@@ -137,8 +137,9 @@ class SweepPlan:
     def from_record(cls, data: dict, out: Path, option: str = "--resume") -> SweepPlan:
         try:
             plan = cls(scene=Path(data["scene"]), vary=tuple((k, tuple(v)) for k, v in data["vary"].items()),
-                       overrides=tuple(data.get("overrides", {}).items()), fidelity=data.get("fidelity"), out=out)
-        except (KeyError, AttributeError, TypeError) as error:
+                       overrides=tuple((key, value) for key, value in data.get("overrides", [])),
+                       fidelity=data.get("fidelity"), out=out)
+        except (KeyError, AttributeError, TypeError, ValueError) as error:
             raise SceneError(option, f"{out / SWEEP_FILE} is not a sweep record lcfilm wrote ({error})") from None
         if [r.get("directory") for r in data.get("rows", [])] != [r.directory for r in plan.rows]:
             raise SceneError(option, f"{out / SWEEP_FILE}: its rows do not match its varied values (edited, or "

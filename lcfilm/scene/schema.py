@@ -196,7 +196,7 @@ SECTIONS: tuple[Section, ...] = (
         _k("degree", _INTEGER, "—", "the displacement's polynomial degree, 1, 2 or 3; unset: from the fidelity"),
         _k("cell", _STRING, "", "hexahedron or tetrahedron"),
         _k("quadrature_degree", _INTEGER, "—", "the forms' quadrature degree; unset: 2 × degree"),
-        _k("across", _STRING, "", "the section's strain across the width: auto (plane strain once w² > 4 R h, "
+        _k("across", _STRING, "", "the section's strain across the width: auto (plane strain once w² > 50 R h, "
            "R the natural radius), plane-stress or plane-strain"),
     ), "The discretisation: `fidelity` picks defaults, explicit keys override them."),
     Section("solver", Solver, (

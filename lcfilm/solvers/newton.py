@@ -48,16 +48,17 @@ KRYLOV_REFRESH = 20
 KRYLOV_MIN_DOFS = 3000
 
 
-# Below this many DOFs a serial run factorises with PETSc's own LU: MUMPS's set-up per factorisation dominates
-# there. Measured on the hot-plate triangle's section (740 DOFs, 0.1 s of film time, 1 rank): 26 ms a step
-# against 37 ms with MUMPS, the same steps and Newton counts.
+# Below this many DOFs a serial time step factorises with PETSc's own LU: MUMPS's set-up per factorisation
+# dominates there. Measured on the hot-plate triangle's section (740 DOFs, 10 s of film time, 1 rank): 13.8 ms
+# a step against 18.7 ms with MUMPS, the same steps and Newton counts. Quasi-static paths keep MUMPS, whose
+# null-pivot detection the tangents near a fold or a bifurcation need.
 SMALL_DIRECT_DOFS = 3000
 
 
-def direct_solver_package(ranks: int = 2, dofs: int | None = None) -> str:
-    """The LU package of lcfilm's direct solves: PETSc's own for a small serial system, else MUMPS (or another
-    parallel one PETSc has)."""
-    if ranks == 1 and dofs is not None and dofs < SMALL_DIRECT_DOFS:
+def direct_solver_package(ranks: int = 2, dofs: int | None = None, dynamic: bool = False) -> str:
+    """The LU package of lcfilm's direct solves: PETSc's own for a small serial time step, else MUMPS (or
+    another parallel one PETSc has)."""
+    if dynamic and ranks == 1 and dofs is not None and dofs < SMALL_DIRECT_DOFS:
         return "petsc"
     for package in ("mumps", "superlu_dist", "superlu"):
         if PETSc.Sys.hasExternalPackage(package):
@@ -175,7 +176,8 @@ class NewtonSolver:
             "snes_max_funcs": 10 * settings.max_iterations + 10,
             "ksp_type": "preonly",
             "pc_type": "lu",
-            "pc_factor_mat_solver_type": direct_solver_package(problem.comm.size, dofs),
+            "pc_factor_mat_solver_type": direct_solver_package(problem.comm.size, dofs,
+                                                               problem.scene.dynamics is not None),
         }
         if defaults["pc_factor_mat_solver_type"] == "mumps":
             defaults["mat_mumps_icntl_14"] = 80  # workspace headroom for large 3D factorisations
