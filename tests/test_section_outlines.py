@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import tomllib
 from conftest import run_cli
+from test_loads import CANTILEVER
 
 from lcfilm.plan import fidelity
 from lcfilm.plan.models import section_eligibility
@@ -22,25 +23,10 @@ G, DENSITY, H, L, W = 9810.0, 1.2e-9, 0.05, 10.0, 1.0
 
 # A narrow triangle (base 1 mm at x = 0, apex at x = 10 mm) clamped at its base, sagging under its own weight:
 # ν = 0 (so plane stress and plane strain agree) and ρ g L³ / (E h²) = 4.7e-3 ≪ 1 (a small deflection).
-SAGGING = """
-name = "sagging {shape}"
-[geometry]
-{outline}
-thickness = 0.05
-[material]
-alpha_parallel = 0.0
-alpha_perpendicular = 0.0
-nu_parallel = 0.0
-nu_perpendicular = 0.0
-[temperature]
-start = 20.0
-end = 20.0
-[gravity]
-g = [0.0, 0.0, -9810.0]
-[model]
-fidelity = "balanced"
-kind = "section"
-"""
+SAGGING = (CANTILEVER.replace('name = "sagging cantilever"', 'name = "sagging {shape}"')
+           .replace("length = 10.0\nwidth = 1.0", "{outline}")
+           .replace("alpha_perpendicular = 0.0", "alpha_perpendicular = 0.0\nnu_parallel = 0.0\nnu_perpendicular = 0.0")
+           .replace('fidelity = "balanced"', 'fidelity = "balanced"\nkind = "section"'))
 TRIANGLE = 'shape = "polygon"\nvertices = [[0.0, -0.5], [10.0, 0.0], [0.0, 0.5]]'
 RECTANGLE = 'length = 10.0\nwidth = 1.0'
 
