@@ -19,6 +19,7 @@ from lcfilm.plan.models import choose
 from lcfilm.run.solve import solve
 from lcfilm.scene import Director, Geometry, Ply, Scene, SceneError, Temperature, Thickness, scene_from_dict
 from lcfilm.scene.loads import Dynamics
+from lcfilm.scene.temperature import temperature_from_dict
 
 BILAYER = Scene(name="bilayer", geometry=Geometry(length=10.0, width=1.0, thickness=Thickness(value=0.05)),
                 layers=(Ply(fraction=0.5, tilt=90.0), Ply(fraction=0.5, tilt=0.0, index=1)),
@@ -331,6 +332,67 @@ def test_heat_exchange_of_a_film_held_at_a_gap_settles_on_its_steady_profile(wri
     steps = json.loads((tmp_path / "two" / "summary.json").read_text())["steps"]
     assert np.allclose([s["temperature_max"] for s in steps], [s["temperature_max"] for s in result.steps],
                        rtol=0, atol=1e-9)
+
+
+def _exchange_ramped(gap_mm: float, t: np.ndarray, times, plates) -> np.ndarray:
+    """T(t) at a fixed gap under a plate that follows a piecewise linear table, from 25 °C: on each piece
+    T_eq(t) is linear at rate c and T = T_eq − c τ + (T_a − T_eq(a) + c τ) exp(−(t − a)/τ)."""
+    H = 0.026 / (gap_mm * 1e-3 + 5e-6)
+    tau = 1200.0 * 1500.0 * 20e-6 / (H + 10.0)
+    knots = np.array([*times, np.inf])
+    plate_values = np.array([*plates, plates[-1]])
+    out, T_a = np.empty_like(t), 25.0
+    for a, b, p_a, p_b in zip(knots[:-1], knots[1:], plate_values[:-1], plate_values[1:]):
+        rate = 0.0 if np.isinf(b) else (p_b - p_a) / (b - a) * H / (H + 10.0)
+        eq_a = (H * p_a + 250.0) / (H + 10.0)
+        piece = (t >= a) & (t <= b)
+        s = t[piece] - a
+        out[piece] = eq_a + rate * s - rate * tau + (T_a - eq_a + rate * tau) * np.exp(-s / tau)
+        if np.isfinite(b):
+            T_a = eq_a + rate * (b - a) - rate * tau + (T_a - eq_a + rate * tau) * np.exp(-(b - a) / tau)
+    return out
+
+
+def test_heat_exchange_follows_a_plate_raised_during_the_run():
+    """The plate held at 70 °C, raised to 90 °C between 0.5 and 1 s, then held (the seed's plate raised past
+    T_g): clamped 0.2 mm above it (τ = 262 ms), the film follows the balance's exact solution for a
+    ramped plate within the scheme's first-order error (the plate held at each step's end: at most the
+    ramp's rate in T_eq × Δt = 19.7 K/s × 20 ms = 0.39 K, measured 0.31 K), and settles on
+    T_eq(90 °C) = 85.27 °C; a plate that was not raised would leave it at 66.70 °C."""
+    text = HEAT_EXCHANGE.format(clamp="x-min", gravity="", plane=-0.2, end=4.0).replace(
+        "time_step = 1e-3", "time_step = 0.02\nmax_step = 0.02").replace(
+        "plate = 70.0", "plate = { time = [0.0, 0.5, 1.0], value = [70.0, 70.0, 90.0] }")
+    scene = scene_from_dict(tomllib.loads(text))
+    assert scene.temperature.plate == 70.0 and scene.temperature.end == 90.0
+    assert scene.temperature.plate_at(0.75) == pytest.approx(80.0)
+    result = solve(scene)
+    assert result.completed, result.message
+    t = np.array([s["time"] for s in result.steps])
+    got = np.array([s["temperature_max"] for s in result.steps])
+    expected = _exchange_ramped(0.2, t, (0.0, 0.5, 1.0), (70.0, 70.0, 90.0))
+    assert np.max(np.abs(got - expected)) < 0.39
+    assert np.max(np.abs(got - expected)[t > 3.0]) < 0.01
+    H = 0.026 / (0.2e-3 + 5e-6)
+    assert got[-1] == pytest.approx((H * 90.0 + 250.0) / (H + 10.0), abs=0.01)
+
+
+def test_a_plate_temperature_table_is_checked():
+    base = dict(kind="heat-exchange", air=25.0, initial=25.0)
+    with pytest.raises(SceneError, match="temperature.plate.time"):
+        Temperature(**base, plate_time=(0.0, 1.0), plate_value=(70.0,))
+    with pytest.raises(SceneError, match=r"temperature.plate.time\[0\]"):
+        Temperature(**base, plate_time=(0.5,), plate_value=(70.0,))
+    with pytest.raises(SceneError, match="temperature.plate"):
+        Temperature(kind="uniform", plate_time=(0.0,), plate_value=(70.0,))
+    data = {"kind": "heat-exchange", "air": 25.0, "initial": 25.0, "plate": {"time": [0.0], "values": [70.0]}}
+    with pytest.raises(SceneError, match="temperature.plate"):
+        temperature_from_dict(data)
+    data["plate"] = {"time": [0.0, 1.0], "value": [70.0, "hot"]}
+    with pytest.raises(SceneError, match="temperature.plate.value"):
+        temperature_from_dict(data)
+    data["plate"] = "hot"
+    with pytest.raises(SceneError, match="temperature.plate"):
+        temperature_from_dict(data)
 
 
 def test_heat_exchange_is_checked():

@@ -84,7 +84,7 @@ class ThermalState:
             self.heat.advance(dt, programme.hot_plate(self._contact_distances(programme.contact_gap), time,
                                                       self.ramp_origin))
         else:
-            self.heat.advance(dt, self.nodes.cell_gaps(self.cells.midpoints, self.scene.contact.plane))
+            self.heat.advance(dt, self.nodes.cell_gaps(self.cells.midpoints, self.scene.contact.plane), time)
 
     def _contact_distances(self, gap: float) -> np.ndarray:
         """Each local cell's distance from the contact region (``FilmNodes.contact_distances``). Off the plate:

@@ -79,8 +79,9 @@ def _hot_plate_rule_warnings(scene: Scene) -> list[str]:
     programme = scene.temperature
     if programme.kind != "hot-plate" or programme.lag is not None or scene.dynamics is None:
         return []
+    jump = max(abs(t - programme.far) for t in programme.plate_span)
     return [f"temperature.kind = 'hot-plate' without a lag is instantaneous: a cell that enters or leaves the "
-            f"contact set jumps in temperature at once, by up to {abs(programme.plate - programme.far):.3g} K × its "
+            f"contact set jumps in temperature at once, by up to {jump:.3g} K × its "
             f"width / {programme.distance:.3g} mm, and a film can chatter on the plate with tiny steps "
             "(docs/notes/hot_plate.md); temperature.lag = τ (s) has each cell follow the rule over τ instead"]
 

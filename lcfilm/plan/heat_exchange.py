@@ -50,9 +50,10 @@ class HeatExchange:
         """H(g) = k_air / (g + g0), N/(mm s K)."""
         return self.conductivity / (np.maximum(gaps, 0.0) + self.air_gap)
 
-    def advance(self, dt: float, gaps: np.ndarray) -> None:
+    def advance(self, dt: float, gaps: np.ndarray, time: float) -> None:
+        """Over a step ending at ``time``, with the gaps and the plate's temperature held at the step's end."""
         H, h_air = self.coefficient(gaps), self.film_coefficient
-        target = (H * self.programme.plate + h_air * self.programme.air) / (H + h_air)  # T_eq
+        target = (H * self.programme.plate_at(time) + h_air * self.programme.air) / (H + h_air)  # T_eq
         self.values = target + (self.values - target) * np.exp(-dt * (H + h_air) / self.capacity)
 
 

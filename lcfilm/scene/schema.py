@@ -169,7 +169,9 @@ SECTIONS: tuple[Section, ...] = (
         _k("from", _POINT, "mm", "gradient: the point at `start` (required for it)", field="from_point"),
         _k("to", _POINT, "mm", "gradient: the point at `end`, held beyond both (required for it)",
            field="to_point"),
-        _k("plate", _NUMBER, "°C", "hot-plate and heat-exchange: the plate's temperature (required for them)"),
+        _k("plate", "number or { time = [...], value = [...] }", "°C",
+           "hot-plate and heat-exchange: the plate's temperature (required for them), or a table of it in time "
+           "(s, from 0; linear between, held after the last)"),
         _k("far", _NUMBER, "°C", "hot-plate: the temperature `distance` from the contact region (required for it)"),
         _k("distance", _NUMBER, "mm", "hot-plate: where the temperature reaches `far` (required for it)"),
         _k("gap", _NUMBER, "mm", "hot-plate: how close to the plate a point touches it; unset: 0.001"),
@@ -183,6 +185,13 @@ SECTIONS: tuple[Section, ...] = (
         _k("air_gap", _NUMBER, "m", "heat-exchange: the air gap g0 under a film in contact (SI)"),
     ), "The film's temperature. A table, hot-plate and heat-exchange temperature derives its start and end "
        "(they may not be given); hot-plate and heat-exchange need [contact] and [dynamics]."),
+    Section("temperature.plate", Temperature, (
+        _k("time", "list of numbers", "s", "increasing times from 0", field="plate_time"),
+        _k("value", "list of numbers", "°C", "the plate's temperature at those times, linear between, held after "
+           "the last", field="plate_value"),
+    ), "hot-plate and heat-exchange: a plate whose temperature follows a table in time (raised or cooled during "
+       "the run), usually inline: `plate = { time = [0, 4, 5], value = [72, 72, 90] }`; `plate` is then its "
+       "first value."),
     Section("supports", Supports, (
         _k("clamp", _STRING, "", "x-min, x-max, x-both or none (none: only rigid motion is removed)"),
     ), "How the film is held."),

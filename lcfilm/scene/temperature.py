@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import SceneError, finite, point, positive, require
+from .errors import SceneError, check_keys, finite, point, positive, require, typed
 
 TEMPERATURE_KINDS = ("uniform", "table", "gradient", "function", "hot-plate", "heat-exchange")
 FIELD_KINDS = ("gradient", "function", "hot-plate", "heat-exchange")  # temperatures that vary over the film
@@ -45,6 +45,10 @@ class Temperature:
       (J/kg/K), ``air_conductivity`` (W/m/K), ``air_film_coefficient`` (W/m²/K), ``air_gap`` g0 (m). Its
       start and end are ``initial`` and ``plate``.
 
+    ``plate`` (both kinds) is a number, or a table in time (``plate_time`` s, ``plate_value`` °C, piecewise
+    linear, held after the last point: a plate raised or cooled during the run); ``plate`` is then its first
+    value, and ``plate_at(t)`` the plate at any time.
+
     A field (gradient, function) in a static solve is ramped on from the material's reference
     temperature; with [dynamics] it acts from the first instant.
     """
@@ -58,6 +62,8 @@ class Temperature:
     to_point: tuple[float, float] | None = None
     function: Callable | None = None
     plate: float | None = None
+    plate_time: tuple[float, ...] = ()
+    plate_value: tuple[float, ...] = ()
     far: float | None = None
     distance: float | None = None
     gap: float | None = None
@@ -74,14 +80,7 @@ class Temperature:
         require(self.kind in TEMPERATURE_KINDS, "temperature.kind",
                 f"expected one of {', '.join(TEMPERATURE_KINDS)}, got {self.kind!r}")
         if self.kind == "table":
-            require(len(self.time) >= 1 and len(self.time) == len(self.value), "temperature.time",
-                    f"expected as many times as values (at least one), got {len(self.time)} and {len(self.value)}")
-            for i, (t, v) in enumerate(zip(self.time, self.value)):
-                finite(t, f"temperature.time[{i}]")
-                finite(v, f"temperature.value[{i}]")
-            require(all(b > a for a, b in zip(self.time, self.time[1:])), "temperature.time",
-                    "expected strictly increasing times")
-            require(self.time[0] == 0.0, "temperature.time[0]", f"expected 0 (the run's start), got {self.time[0]!r}")
+            _check_table(self.time, self.value, "temperature.time", "temperature.value")
             # Derived, so that everything that samples the programme (resolution, checks) sees the table's.
             object.__setattr__(self, "start", float(self.value[0]))
             object.__setattr__(self, "end", float(self.value[-1]))
@@ -99,6 +98,11 @@ class Temperature:
                 "kind = 'function' takes a Python callable T(x, y, z, t), and only it")
         if self.function is not None:
             require(callable(self.function), "temperature.function", "expected a callable T(x, y, z, t)")
+        if self.plate_time or self.plate_value:
+            require(self.kind in ("hot-plate", "heat-exchange"), "temperature.plate",
+                    "only kind = 'hot-plate' or 'heat-exchange' takes a plate temperature")
+            _check_table(self.plate_time, self.plate_value, "temperature.plate.time", "temperature.plate.value")
+            object.__setattr__(self, "plate", float(self.plate_value[0]))
         if self.kind == "hot-plate":
             for name in ("plate", "far", "distance"):
                 require(getattr(self, name) is not None, f"temperature.{name}", "required for kind = 'hot-plate'")
@@ -125,7 +129,7 @@ class Temperature:
             for name in ("far", "distance", "gap", "rise_time", "lag"):
                 require(getattr(self, name) is None, f"temperature.{name}", "only kind = 'hot-plate' takes it")
             object.__setattr__(self, "start", float(self.initial))
-            object.__setattr__(self, "end", float(self.plate))
+            object.__setattr__(self, "end", float(self.plate_value[-1] if self.plate_value else self.plate))
         if self.kind not in ("hot-plate", "heat-exchange"):
             for name in ("plate", "far", "distance", "gap", "rise_time", "lag", "air", "initial"):
                 require(getattr(self, name) is None, f"temperature.{name}",
@@ -146,15 +150,29 @@ class Temperature:
         """The hot-plate rule at in-plane reference distances (mm) from the contact region (inf where the
         film has not touched: ``far``); with ``rise_time``, switched on linearly over it from ``origin``."""
         share = np.clip(np.asarray(distances, dtype=float) / self.distance, 0.0, 1.0)
-        rule = self.plate + share * (self.far - self.plate)
+        plate = self.plate_at(time)
+        rule = plate + share * (self.far - plate)
         if self.rise_time is None or time >= self.rise_time:
             return rule
         return origin + (time / self.rise_time) * (rule - origin)
 
+    def plate_at(self, time: float) -> float:
+        """hot-plate, heat-exchange: the plate's temperature at time t (s), from its table if it has one."""
+        if self.plate_time:
+            return float(np.interp(time, self.plate_time, self.plate_value))
+        return float(self.plate)
+
+    @property
+    def plate_span(self) -> tuple[float, float]:
+        """hot-plate, heat-exchange: the plate's lowest and highest temperatures."""
+        values = self.plate_value or (self.plate,)
+        return float(min(values)), float(max(values))
+
     @property
     def span(self) -> tuple[float, float]:
         """The lowest and highest temperatures of the programme."""
-        values = (self.start, self.end, *self.value, *((self.air,) if self.air is not None else ()))
+        values = (self.start, self.end, *self.value, *self.plate_value,
+                  *((self.air,) if self.air is not None else ()))
         return min(values), max(values)
 
     def at(self, time: float) -> float:
@@ -181,8 +199,25 @@ class Temperature:
         return np.full(len(points), self.at(time))
 
 
+def _check_table(times: tuple, values: tuple, time_key: str, value_key: str) -> None:
+    """A temperature table in time: as many finite values as times, the times increasing from 0."""
+    require(len(times) >= 1 and len(times) == len(values), time_key,
+            f"expected as many times as values (at least one), got {len(times)} and {len(values)}")
+    for i, (t, v) in enumerate(zip(times, values)):
+        finite(t, f"{time_key}[{i}]")
+        finite(v, f"{value_key}[{i}]")
+    require(all(b > a for a, b in zip(times, times[1:])), time_key, "expected strictly increasing times")
+    require(times[0] == 0.0, f"{time_key}[0]", f"expected 0 (the run's start), got {times[0]!r}")
+
+
+def _numbers(values, where: str) -> tuple[float, ...]:
+    require(isinstance(values, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                             for v in values), where, "expected a list of numbers")
+    return tuple(float(v) for v in values)
+
+
 def temperature_from_dict(data: dict) -> Temperature:
-    from .schema import field_name, read_scalars  # it imports this module's dataclass
+    from .schema import allowed, field_name, read_scalars  # it imports this module's dataclass
 
     p = "temperature"
     kwargs = read_scalars(data, p)
@@ -198,8 +233,14 @@ def temperature_from_dict(data: dict) -> Temperature:
                     "plate)")
     for key in ("time", "value"):
         if key in data:
-            values = data[key]
-            require(isinstance(values, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                                                     for v in values), f"{p}.{key}", "expected a list of numbers")
-            kwargs[field_name(p, key)] = tuple(float(v) for v in values)
+            kwargs[field_name(p, key)] = _numbers(data[key], f"{p}.{key}")
+    if "plate" in data:
+        plate = data["plate"]
+        if isinstance(plate, dict):
+            check_keys(plate, allowed(f"{p}.plate"), f"{p}.plate")
+            for key in ("time", "value"):
+                require(key in plate, f"{p}.plate.{key}", "required for a plate temperature table")
+                kwargs[field_name(f"{p}.plate", key)] = _numbers(plate[key], f"{p}.plate.{key}")
+        else:
+            kwargs["plate"] = typed(data, "plate", float, p)
     return Temperature(**kwargs)
