@@ -15,6 +15,8 @@ T = TypeVar("T")
 # How long a rank that has finished waits for the others before it takes them down: they are then stuck in a
 # collective that the finished rank never joins (an error raised on one rank only).
 EXIT_WAIT_S = 20.0
+# How much later than rank 0 the other ranks exit with a non-zero code (``ExitAgreement.leave``).
+EXIT_LAG_S = 0.5
 
 
 def on_rank_zero(work: Callable[[], T], comm: MPI.Comm = MPI.COMM_WORLD) -> T | None:
@@ -56,3 +58,16 @@ class ExitAgreement:
         codes = comm.allgather((code, line))
         worst = max(codes, key=lambda item: item[0])
         return worst[0], worst[1]
+
+    def leave(self, code: int) -> None:
+        """Before every rank exits with ``code``: rank 0, which prints, leaves first. A launcher that sees a
+        rank exit with a non-zero code ends the job at once, and Open MPI 5's then drops the output of the
+        ranks still running (measured: rank 0's `lcfilm:` line lost when rank 1 exited first)."""
+        comm = self.comm
+        if comm.size == 1 or code == 0:
+            return
+        sys.stdout.flush()
+        sys.stderr.flush()
+        comm.barrier()  # every rank has printed what it prints
+        if comm.rank != 0:
+            time.sleep(EXIT_LAG_S)

@@ -20,8 +20,10 @@ TIMEOUT = 240  # s for one command: far above what any of them takes, so only a 
 
 
 def fails(result: subprocess.CompletedProcess, code: int, *words: str) -> str:
-    """The command exited with ``code``, printed one line holding ``words`` (and no traceback)."""
-    lines = [line for line in result.stderr.splitlines() if line.startswith("lcfilm:")]
+    """The command exited with ``code``, printed one line holding ``words`` (and no traceback). Open MPI 5's
+    launcher, ending a job whose rank exited with a non-zero code, can glue the tail of the ranks' other
+    output before that line (measured in the Debian 13 root): the line is found from its ``lcfilm:``."""
+    lines = [line[line.index("lcfilm: "):] for line in result.stderr.splitlines() if "lcfilm: " in line]
     assert result.returncode == code, result.stdout[-2000:] + result.stderr[-3000:]
     assert len(lines) == 1, result.stderr[-3000:]  # rank 0's line only
     assert "Traceback" not in result.stderr and "Traceback" not in result.stdout
@@ -200,10 +202,6 @@ def test_an_internal_error_exits_3_with_its_traceback_in_a_log(ranks):
 @pytest.mark.parametrize("ranks, stop", [(0, signal.SIGTERM), (2, signal.SIGTERM), (0, signal.SIGINT)],
                          ids=["serial-SIGTERM", "mpi2-SIGTERM", "serial-SIGINT"])
 def test_a_signal_stops_a_run_at_a_converged_step_and_it_resumes(ranks, stop, write_scene, tmp_path):
-    if ranks and _open_mpi_major() >= 5:
-        # Measured in the Debian 13 root: a rank of Open MPI 5 that gets SIGTERM ends with the job, printing
-        # nothing and writing no "interrupted" summary; Open MPI 4 (Debian 12) leaves it to lcfilm's stop.
-        pytest.skip("Open MPI 5 ends its ranks on SIGTERM before lcfilm's stop at a converged step")
     scene_file = write_scene(RESUMED, "drop.toml")
     out = tmp_path / "stopped"
     command = (mpirun(ranks) if ranks else []) + lcfilm_command() + ["run", str(scene_file), "--out", str(out)]
@@ -214,8 +212,8 @@ def test_a_signal_stops_a_run_at_a_converged_step_and_it_resumes(ranks, stop, wr
     while not (history.exists() and len(history.read_text().splitlines()) > 30):
         assert process.poll() is None and time.monotonic() < deadline, "finished before it could be stopped"
         time.sleep(0.02)
-    # SIGTERM: what a batch scheduler sends every process of a job at its time limit; SIGINT: Ctrl-C. The ranks
-    # are signalled themselves: Open MPI 5's mpirun, signalled, ends its ranks before they reach a step.
+    # SIGTERM: what a batch scheduler sends a job's processes at its time limit; SIGINT: Ctrl-C. The ranks
+    # alone here (the launcher too: the test below).
     for pid in _processes_of(str(out)):
         os.kill(pid, stop)
     stdout, stderr = process.communicate(timeout=TIMEOUT)
@@ -232,22 +230,49 @@ def test_a_signal_stops_a_run_at_a_converged_step_and_it_resumes(ranks, stop, wr
     assert summary["final"]["time"] == pytest.approx(0.04, rel=1e-12)
 
 
-def _open_mpi_major() -> int:
-    launcher = mpirun(2)[0]
-    text = subprocess.run([launcher, "--version"], capture_output=True, text=True, timeout=60).stdout
-    digits = [word.split(".")[0] for line in text.splitlines()[:2] for word in line.split() if word[:1].isdigit()]
-    return int(digits[0]) if digits else 0
+def test_a_scheduler_s_sigterm_to_every_process_of_an_mpi_job_leaves_it_interrupted_and_resumable(write_scene,
+                                                                                                   tmp_path):
+    """A scheduler at a job's time limit signals every process, the launcher too. The launcher forwards the
+    signal, so each rank gets it twice: that is still one stop at a converged step. Open MPI 5's launcher then
+    ends its ranks about 0.2 s later and forwards none of their output (measured in the Debian 13 root): the
+    summary.json written at the signal says interrupted, and the run resumes from its last checkpoint."""
+    scene_file = write_scene(RESUMED, "drop.toml")
+    out = tmp_path / "stopped"
+    command = mpirun(2) + lcfilm_command() + ["run", str(scene_file), "--out", str(out)]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               env=dict(os.environ, PYTHONUNBUFFERED="1"))
+    history = out / "history.csv"
+    deadline = time.monotonic() + TIMEOUT
+    while not (history.exists() and len(history.read_text().splitlines()) > 30):
+        assert process.poll() is None and time.monotonic() < deadline, "finished before it could be stopped"
+        time.sleep(0.02)
+    for pid in _processes_of(str(out), launcher=True):
+        os.kill(pid, signal.SIGTERM)
+    process.communicate(timeout=TIMEOUT)
+    assert process.returncode != 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted" and summary["message"].startswith("interrupted by SIGTERM")
+    resumed = cli("run", "--resume", str(out), ranks=2)
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "completed" and summary["final"]["time"] == pytest.approx(0.04, rel=1e-12)
 
 
-def _processes_of(marker: str) -> list[int]:
-    """The lcfilm processes (every rank) whose command line holds ``marker``."""
+LAUNCHERS = (b"mpirun", b"mpiexec", b"prterun", b"orterun")
+
+
+def _processes_of(marker: str, launcher: bool = False) -> list[int]:
+    """The lcfilm processes (every rank) whose command line holds ``marker``, and with ``launcher`` the
+    mpirun that started them (Open MPI 5's shows itself as prterun)."""
     found = []
     for entry in os.listdir("/proc"):
         try:
             command = open(f"/proc/{entry}/cmdline", "rb").read().split(b"\0")
         except (FileNotFoundError, PermissionError, NotADirectoryError, ProcessLookupError):
             continue
-        if b"lcfilm.cli" in command and marker.encode() in command and b"mpirun" not in command[0]:
+        if b"lcfilm.cli" not in command or marker.encode() not in command:
+            continue
+        if launcher or not any(name in command[0] for name in LAUNCHERS):
             found.append(int(entry))
     assert found, f"no lcfilm process runs {marker}"
     return found

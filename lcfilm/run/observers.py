@@ -20,7 +20,7 @@ from mpi4py import MPI
 from ..post.metrics import Centerline, CenterlineShape, Markers, centerline_self_contact
 from ..solvers.energy import EnergyLedger
 from ..solvers.step_control import StepOutcome
-from . import checkpoint
+from . import checkpoint, stop
 from .output import ResultsWriter
 from .result import Result
 from .stop import ResultsUnwritable
@@ -146,6 +146,22 @@ class ResultsWriterObserver:
         self.summary_every = summary_every or every
         self.summary_seconds = 0.0
         self._written = False
+        self._run: RunState | None = None
+        self._writing = False  # a summary being written: the signal's own write waits for none
+        stop.when_asked(self._interrupted)
+
+    def _interrupted(self, signal_name: str) -> None:
+        """At SIGTERM or SIGINT (from the handler, rank 0 writes): summary.json says at once that the run is
+        stopping and how to go on, in case its launcher ends it before the next converged step."""
+        run = self._run
+        if run is None or self._writing or not run.result.steps:
+            return
+        last = run.result.steps[-1]
+        at = f", t = {last['time']:.6g} s" if "time" in last else ""
+        message = (f"interrupted by {signal_name} after step {last['step']}{at}: the run stops at its next "
+                   f"converged step; if it ended before that, `lcfilm run --resume {self.writer.directory}` goes "
+                   "on from its last checkpoint")
+        self.writer.write_summary({**run.result.summary(), "status": "interrupted", "message": message})
 
     def _frame(self, run: RunState, index: int, shape: CenterlineShape) -> None:
         problem = run.problem
@@ -154,7 +170,11 @@ class ResultsWriterObserver:
 
     def _summary(self, run: RunState) -> None:  # rank 0 writes
         tick = time.perf_counter()
-        self.writer.write_summary(run.result.summary())
+        self._writing = True
+        try:
+            self.writer.write_summary(run.result.summary())
+        finally:
+            self._writing = False
         self.summary_seconds += time.perf_counter() - tick
 
     def _attempt(self, run: RunState, write, *args) -> None:
@@ -166,6 +186,7 @@ class ResultsWriterObserver:
                 f"{error}"
 
     def on_step(self, run: RunState) -> None:
+        self._run = run
         self._attempt(run, self.writer.write_history, run.record)  # rank 0's files
         if run.index % self.every == 0 or run.outcome is None:
             problem = run.problem
@@ -183,11 +204,13 @@ class ResultsWriterObserver:
             raise ResultsUnwritable(failed)
 
     def close(self, run: RunState) -> None:
+        stop.forget(self._interrupted)
         result = run.result
         last = result.steps[-1]["step"] if result.steps else -1
         try:
             if last % self.every != 0 and result.shape is not None:
                 self._frame(run, last, result.shape)
+            self._writing = True
             self.writer.write_summary(result.summary())
         except OSError as error:  # the ranks are past their last collective step: the run has failed
             result.status = "failed"
@@ -195,6 +218,7 @@ class ResultsWriterObserver:
                 f"{error}"
             logger.error("the results could not be written to %s: %s", self.writer.directory, error)
         finally:
+            self._writing = False
             self.writer.close()
 
 

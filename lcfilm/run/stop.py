@@ -1,13 +1,21 @@
 """Stopping a run cleanly: SIGTERM (a batch scheduler's time limit) or SIGINT (Ctrl-C) asks the run to stop
 at the next converged step, which every rank reaches together; there the run keeps everything up to it
-(and a dynamic run writes a checkpoint), and its summary says ``interrupted``. A second signal stops at
-once (KeyboardInterrupt), as before."""
+(and a dynamic run writes a checkpoint), and its summary says ``interrupted``. At the signal itself the
+results writer already says so in ``summary.json`` (``when_asked``): Open MPI 5's launcher, signalled, ends
+its ranks about 0.2 s after forwarding the signal to them, before most steps converge. A second SIGINT (Ctrl-C
+twice) stops at once (KeyboardInterrupt); a repeated SIGTERM does not, since a job's ranks get it twice
+when a scheduler signals every process of the job and the launcher forwards it as well (Open MPI 5's
+prterun does), and the scheduler's own deadline is its SIGKILL."""
 
 from __future__ import annotations
 
 import contextlib
+import logging
 import signal
 import threading
+from collections.abc import Callable
+
+logger = logging.getLogger(__name__)
 
 
 class RunInterrupted(Exception):
@@ -24,16 +32,36 @@ class ResultsUnwritable(Exception):
 
 
 class _Request:
-    signal_name: str | None = None
+    def __init__(self):
+        self.signal_name: str | None = None
+        self.callbacks: list[Callable[[str], None]] = []  # called with the signal's name at the first signal
 
 
 REQUEST = _Request()  # this process's pending stop (set by the handlers below)
 
 
+def when_asked(callback: Callable[[str], None]) -> None:
+    """Call ``callback(signal_name)`` at the first signal, from the handler: on this rank alone (no
+    collectives), between two Python bytecodes of whatever the rank was doing."""
+    REQUEST.callbacks.append(callback)
+
+
+def forget(callback: Callable[[str], None]) -> None:
+    if callback in REQUEST.callbacks:
+        REQUEST.callbacks.remove(callback)
+
+
 def _handler(number, frame) -> None:
     if REQUEST.signal_name is not None:
-        raise KeyboardInterrupt  # the second signal: at once
+        if number == signal.SIGINT:
+            raise KeyboardInterrupt  # Ctrl-C again: at once
+        return  # SIGTERM again (the scheduler's and the launcher's): already stopping
     REQUEST.signal_name = signal.Signals(number).name
+    for callback in list(REQUEST.callbacks):
+        try:
+            callback(REQUEST.signal_name)
+        except Exception as error:  # noqa: BLE001 - the stop at the next step still comes; say why this did not
+            logger.warning("on %s: %s: %s", REQUEST.signal_name, type(error).__name__, error)
 
 
 @contextlib.contextmanager
@@ -70,4 +98,5 @@ class StopObserver:
         pass
 
 
-__all__ = ["REQUEST", "ResultsUnwritable", "RunInterrupted", "StopObserver", "stop_on_signals"]
+__all__ = ["REQUEST", "ResultsUnwritable", "RunInterrupted", "StopObserver", "forget", "stop_on_signals",
+           "when_asked"]
