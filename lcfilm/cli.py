@@ -41,10 +41,7 @@ def _petsc_options(pairs: list[str]) -> dict:
 
 
 def _load(path: str, fidelity: str | None, overrides: list | None = None) -> Scene:
-    scene = Scene.from_toml(path, overrides=overrides)
-    if fidelity is not None:
-        scene = replace(scene, model=replace(scene.model, fidelity=fidelity))
-    return scene
+    return Scene.from_toml(path, overrides=overrides, fidelity=fidelity)
 
 
 def _overrides(texts: list[str] | None, option: str = "--set") -> list[tuple[str, object]]:
@@ -62,33 +59,10 @@ def _run_scene(args, overrides: list) -> Scene:
     return scene
 
 
-def _refuse_scene_changes(out: Path, made: dict, args, recorded: list, given: list) -> None:
-    """``--resume DIR --set ...`` goes on with the scene DIR holds: a ``--set`` may extend the run
-    (``dynamics.end_time``) but change nothing else. A run whose scene file changed since is left to the
-    checkpoint's own check."""
-    from .run.checkpoint import scene_fingerprint
-
-    held = made.get("fingerprint")
-    if not held or scene_fingerprint(_run_scene(args, recorded)) != held:
-        return
-    if scene_fingerprint(_run_scene(args, recorded + given)) == held:
-        return
-
-    def changes(pair) -> bool:
-        try:
-            return scene_fingerprint(_run_scene(args, recorded + [pair])) != held
-        except SceneError:
-            return True
-
-    culprits = [text for text, pair in zip(args.set, given) if changes(pair)] or args.set
-    raise SceneError("--set", f"{', '.join(culprits)} changes the scene of the run in {out}: --resume goes on with "
-                     "the same scene, and only dynamics.end_time may change (a later one extends the run); run other "
-                     "settings into another --out")
-
-
 def cmd_run(args) -> int:
     from .parallel import on_rank_zero
     from .run import directory
+    from .run import resume as resuming
     from .run.checkpoint import scene_fingerprint
     from .run.solve import solve
     from .solvers.newton import check_petsc_options
@@ -98,18 +72,10 @@ def cmd_run(args) -> int:
     recorded: list[str] = []
     if resume:
         out = Path(args.resume)
-        made = directory.read_json(out / directory.RUN_FILE, "--resume")
-        missing = [key for key in ("scene", "fidelity", "petsc_options", "pictures") if key not in made]
-        if missing:
-            raise SceneError("--resume", f"{out / directory.RUN_FILE} lacks {', '.join(missing)}: not written by "
-                             "lcfilm run")
-        if args.scene is not None and Path(args.scene).resolve() != Path(made["scene"]):
-            raise SceneError("--resume", f"{out} was made from {made['scene']}, not {args.scene}")
+        made = resuming.read_record(out, args.scene)
         args.scene, args.fidelity, args.petsc_option = made["scene"], made["fidelity"], made["petsc_options"]
         args.pictures = made["pictures"]
-        recorded = made.get("overrides") or []  # applied again, then the new --set after them
-        if not isinstance(recorded, list) or not all(isinstance(text, str) for text in recorded):
-            raise SceneError("--resume", f"{out / directory.RUN_FILE}: overrides is not a list of KEY=VALUE strings")
+        recorded = made["overrides"]  # applied again, then the new --set after them
     elif args.scene is None:
         raise SceneError("scene", "expected a scene file (or --resume DIR)")
     earlier = _overrides(recorded, "--resume")
@@ -121,8 +87,9 @@ def cmd_run(args) -> int:
             raise SceneError("--resume", f"{out} holds a quasi-static run, which keeps no checkpoints: run it again "
                              "(it starts from the flat film)")
         if given:
-            _refuse_scene_changes(out, made, args, earlier, given)
-        done = _finished_at(out, scene)
+            resuming.refuse_scene_changes(out, made.get("fingerprint"), lambda pairs: _run_scene(args, pairs),
+                                          earlier, given, args.set)
+        done = resuming.finished_at(out, scene)
         if done is not None:
             say(f"{scene.name}: nothing left to do: {out} completed at t = {done:.6g} s = dynamics.end_time "
                 "(raise dynamics.end_time to extend it)")
@@ -136,9 +103,7 @@ def cmd_run(args) -> int:
     if resume:  # the record of the run it goes on with, its overrides now with the new --set
         record = {**made, "overrides": overrides}
     else:
-        record = {"scene": str(Path(args.scene).resolve()), "fidelity": args.fidelity, "name": scene.name,
-                  "fingerprint": scene_fingerprint(scene), "petsc_options": args.petsc_option or [],
-                  "pictures": args.pictures, "overrides": overrides}
+        record = resuming.new_record(args.scene, scene, args.fidelity, args.petsc_option, args.pictures, overrides)
     result = solve(scene, out=out, petsc_options=options, resume=resume, run_record=record)
     final = result.final or {}
     say(f"{scene.name}: {result.status}: {result.message}")
@@ -159,22 +124,6 @@ def cmd_run(args) -> int:
     return 0 if result.completed else 1
 
 
-def _finished_at(out: Path, scene: Scene) -> float | None:
-    """The end time of a dynamic run that ``out`` holds completed to the scene's ``dynamics.end_time`` (None:
-    not completed, or a later end time asks for more)."""
-    from .run.directory import read_json
-
-    if not (out / "summary.json").exists():
-        return None
-    summary = read_json(out / "summary.json", "--resume")
-    final = summary.get("final") or {}
-    reached = final.get("time")
-    if summary.get("status") == "completed" and reached is not None \
-            and reached >= scene.dynamics.end_time * (1.0 - 1e-12):
-        return float(reached)
-    return None
-
-
 def _results(path: str, needs: str = "summary.json") -> Path:
     """A results directory given on the command line: it must hold ``needs``."""
     results = Path(path)
@@ -192,7 +141,8 @@ def cmd_render(args) -> int:
     results = _results(args.results, "film.pvd")
     width, _, height = args.size.partition("x")
     paths = on_rank_zero(lambda: render(results, wanted=args.at or ["last"], field=args.field,
-                                        animate=args.animate, size=(int(width), int(height))))
+                                        animate=args.animate, size=(int(width), int(height)),
+                                        every=args.every))
     for path in paths or []:
         say(f"  wrote {path}")
     return 0
@@ -266,6 +216,12 @@ def _picture_item(text: str):
         return float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a temperature or first/last/all, got {text!r}") from None
+
+
+def _positive_int(text: str) -> int:
+    if not (text.isdigit() and int(text) >= 1):
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return int(text)
 
 
 def _size(text: str) -> str:
@@ -414,7 +370,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="temperature of a frame to draw (the nearest written one; repeatable; default last)")
     render.add_argument("--field", choices=list(PICTURE_FIELDS), default="curvature",
                         help="colour by (default curvature)")
-    render.add_argument("--animate", action="store_true", help="also an MP4 (ffmpeg) or GIF of every frame")
+    render.add_argument("--animate", action="store_true", help="also an MP4 (ffmpeg) or GIF of the frames")
+    render.add_argument("--every", type=_positive_int, default=1, metavar="N",
+                        help="--animate: every N-th frame (and the last)")
     render.add_argument("--size", type=_size, default="1200x900", help="WIDTHxHEIGHT in pixels")
     render.set_defaults(func=cmd_render)
 
@@ -501,6 +459,7 @@ def main(argv: list[str] | None = None) -> int:
     code, line = agreement.agree(code, line)
     if line:
         say(line, sys.stderr)
+    agreement.leave(code)
     return code
 
 

@@ -32,7 +32,7 @@ import threading
 import time
 from collections.abc import Callable, Iterable, Mapping
 from concurrent.futures import ThreadPoolExecutor, as_completed
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -228,10 +228,7 @@ def load_plan(out: str | Path, option: str = "--resume") -> SweepPlan:
 
 def row_scene(plan: SweepPlan, row: Row) -> Scene:
     """The scene a row's run solves, as ``lcfilm run`` builds it (``--fidelity`` over ``[model] fidelity``)."""
-    scene = Scene.from_toml(plan.scene, overrides=plan.run_overrides(row))
-    if plan.fidelity is not None:
-        scene = replace(scene, model=replace(scene.model, fidelity=plan.fidelity))
-    return scene
+    return Scene.from_toml(plan.scene, overrides=plan.run_overrides(row), fidelity=plan.fidelity)
 
 
 def check(plan: SweepPlan, resume: bool = False) -> None:

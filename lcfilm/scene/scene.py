@@ -314,11 +314,19 @@ class Scene:
         return ply.material if ply.material is not None else self.material
 
     @classmethod
-    def from_toml(cls, filename: str | Path, overrides: Overrides | None = None) -> Scene:
+    def from_toml(cls, filename: str | Path, overrides: Overrides | None = None,
+                  fidelity: str | None = None) -> Scene:
         """The scene a file describes; ``overrides`` change its keys first (``{"temperature.plate": 80}``, or
         ``["temperature.plate=80"]`` as on the command line: see ``lcfilm.scene.overrides``), and the result is
-        validated as the file is, an error naming the override that set the value."""
-        filename = Path(filename)
+        validated as the file is, an error naming the override that set the value. ``fidelity`` (the command
+        line's ``--fidelity``) replaces ``[model] fidelity`` after them."""
+        scene = cls._from_toml(Path(filename), overrides)
+        if fidelity is None:
+            return scene
+        return replace(scene, model=replace(scene.model, fidelity=fidelity))
+
+    @classmethod
+    def _from_toml(cls, filename: Path, overrides: Overrides | None) -> Scene:
         try:
             text = filename.read_text(encoding="utf-8-sig")  # a byte-order mark, as some editors write, is read
         except OSError as error:
