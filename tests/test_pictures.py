@@ -67,6 +67,13 @@ def test_render_another_field_and_an_animation(results):
     if animations[0].suffix == ".gif":
         frames = json.loads((results / "summary.json").read_text())["steps"]
         assert Image.open(animations[0]).n_frames == len(frames)
+        # Every 2nd frame, and the last.
+        out = run_cli("render", str(results), "--field", "tilt", "--animate", "--every", "2", "--size", "320x240")
+        assert out.returncode == 0, out.stderr
+        n = len(frames)
+        assert Image.open(animations[0]).n_frames == len(range(0, n, 2)) + (1 if (n - 1) % 2 else 0) < n
+    out = run_cli("render", str(results), "--animate", "--every", "0")
+    assert out.returncode == 2 and "--every" in out.stderr
 
 
 def test_render_rejects_an_unknown_field(results):

@@ -195,18 +195,23 @@ def _field_limits(scenes: list[_Scene], field: str) -> tuple[float, float]:
 
 
 def render(results: str | Path, wanted=None, field: str = "curvature", size=(1200, 900), animate: bool = False,
-           directory: str | Path | None = None) -> list[Path]:
-    """PNGs of the chosen frames (and, with ``animate``, a GIF/MP4 of all frames); returns the paths."""
+           directory: str | Path | None = None, every: int = 1) -> list[Path]:
+    """PNGs of the chosen frames (and, with ``animate``, a GIF/MP4 of every ``every``-th frame and the last);
+    returns the paths."""
+    if not (isinstance(every, int) and every >= 1):
+        raise ValueError(f"every: expected a whole number of frames >= 1, got {every!r}")
     results = Path(results)
     pv = _pyvista()
     out = Path(directory) if directory is not None else results / "pictures"
     out.mkdir(parents=True, exist_ok=True)
-    available = frames(results)
-    chosen = select(available, wanted)
+    written_frames = frames(results)
+    chosen = select(written_frames, wanted)
+    available = written_frames[::every] + ([written_frames[-1]] if (len(written_frames) - 1) % every else [])
     clock = _dynamic(results)
     tick = time.perf_counter()
     # Each frame is read and prepared once, for the colour scale and for its picture(s).
-    scenes = {frame.index: _prepare(pv, frame, field) for frame in (available if animate else chosen)}
+    needed = {f.index: f for f in (available + chosen if animate else chosen)}
+    scenes = {index: _prepare(pv, frame, field) for index, frame in needed.items()}
     limits = _field_limits(list(scenes.values()), field)
     written = []
     for frame in chosen:

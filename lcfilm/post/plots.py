@@ -112,3 +112,55 @@ def plot_history(path: Path, out: Path, title: str) -> Path | None:
     fig.savefig(target, dpi=110)
     plt.close(fig)
     return target
+
+
+# The motion classes' colours in a phase picture (post.motion.CLASSES), from still to moving.
+PHASE_COLOURS = {"never lifted": "#bdbdbd", "toppled flat": "#6baed6", "at rest curled": "#9ecae1",
+                 "settling": "#fdd0a2", "breathing": "#fd8d3c", "rocking": "#d94801", "unresolved": "#ffffff"}
+
+
+def phase_picture(rows: dict[str, list[dict]], key: str, path: str | Path, title: str = "") -> Path:
+    """A phase table as a picture: one line per shape (``rows``' keys), one column per value of ``key``
+    (e.g. ``temperature.plate``), each cell coloured by the motion class of that run and labelled with its
+    class and its forward tip speed (mm/s, a rock) or cycle count; a run that did not complete is hatched
+    and labelled with its status. ``rows`` are what ``lcfilm.sweep`` returns (or sweep.csv's rows)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch, Rectangle
+
+    values = sorted({float(r[key]) for records in rows.values() for r in records})
+    shapes = list(rows)
+    fig, ax = plt.subplots(figsize=(1.25 * len(values) + 2.2, 0.9 * len(shapes) + 1.6))
+    for j, shape in enumerate(shapes):
+        for record in rows[shape]:
+            i = values.index(float(record[key]))
+            completed = record.get("status") == "completed"
+            motion = record.get("motion") or "unresolved"
+            ax.add_patch(Rectangle((i, j), 1, 1, facecolor=PHASE_COLOURS.get(motion, "white") if completed
+                                   else "white", edgecolor="black", hatch=None if completed else "//"))
+            speed, cycles = record.get("forward_tip_speed_mm_s"), record.get("cycles")
+            detail = (f"{float(speed):.0f} mm/s" if motion == "rocking" and speed not in (None, "")
+                      else f"{int(float(cycles))} cycles" if cycles not in (None, "") and float(cycles) > 0 else "")
+            label = f"{motion}\n{detail}" if completed else str(record.get("status"))
+            ax.text(i + 0.5, j + 0.5, label, ha="center", va="center", fontsize=7)
+    ax.set_xlim(0, len(values))
+    ax.set_ylim(0, len(shapes))
+    ax.set_xticks([i + 0.5 for i in range(len(values))])
+    ax.set_xticklabels([f"{v:g}" for v in values])
+    ax.set_yticks([j + 0.5 for j in range(len(shapes))])
+    ax.set_yticklabels(shapes)
+    ax.set_xlabel(key)
+    ax.invert_yaxis()
+    used = [c for c in PHASE_COLOURS if any((r.get("motion") or "unresolved") == c for rs in rows.values()
+                                             for r in rs)]
+    ax.legend(handles=[Patch(facecolor=PHASE_COLOURS[c], edgecolor="black", label=c) for c in used],
+              loc="upper center", bbox_to_anchor=(0.5, -0.25), ncol=min(len(used), 4), fontsize=7, frameon=False)
+    if title:
+        ax.set_title(title)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
