@@ -202,16 +202,8 @@ def test_an_internal_error_exits_3_with_its_traceback_in_a_log(ranks):
 @pytest.mark.parametrize("ranks, stop", [(0, signal.SIGTERM), (2, signal.SIGTERM), (0, signal.SIGINT)],
                          ids=["serial-SIGTERM", "mpi2-SIGTERM", "serial-SIGINT"])
 def test_a_signal_stops_a_run_at_a_converged_step_and_it_resumes(ranks, stop, write_scene, tmp_path):
-    scene_file = write_scene(RESUMED, "drop.toml")
     out = tmp_path / "stopped"
-    command = (mpirun(ranks) if ranks else []) + lcfilm_command() + ["run", str(scene_file), "--out", str(out)]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               env=dict(os.environ, PYTHONUNBUFFERED="1"))
-    history = out / "history.csv"
-    deadline = time.monotonic() + TIMEOUT
-    while not (history.exists() and len(history.read_text().splitlines()) > 30):
-        assert process.poll() is None and time.monotonic() < deadline, "finished before it could be stopped"
-        time.sleep(0.02)
+    command, process = _start_dropped_strip(write_scene, out, ranks)
     # SIGTERM: what a batch scheduler sends a job's processes at its time limit; SIGINT: Ctrl-C. The ranks
     # alone here (the launcher too: the test below).
     for pid in _processes_of(str(out)):
@@ -236,16 +228,8 @@ def test_a_scheduler_s_sigterm_to_every_process_of_an_mpi_job_leaves_it_interrup
     signal, so each rank gets it twice: that is still one stop at a converged step. Open MPI 5's launcher then
     ends its ranks about 0.2 s later and forwards none of their output (measured in the Debian 13 root): the
     summary.json written at the signal says interrupted, and the run resumes from its last checkpoint."""
-    scene_file = write_scene(RESUMED, "drop.toml")
     out = tmp_path / "stopped"
-    command = mpirun(2) + lcfilm_command() + ["run", str(scene_file), "--out", str(out)]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               env=dict(os.environ, PYTHONUNBUFFERED="1"))
-    history = out / "history.csv"
-    deadline = time.monotonic() + TIMEOUT
-    while not (history.exists() and len(history.read_text().splitlines()) > 30):
-        assert process.poll() is None and time.monotonic() < deadline, "finished before it could be stopped"
-        time.sleep(0.02)
+    _, process = _start_dropped_strip(write_scene, out, 2)
     for pid in _processes_of(str(out), launcher=True):
         os.kill(pid, signal.SIGTERM)
     process.communicate(timeout=TIMEOUT)
@@ -256,6 +240,20 @@ def test_a_scheduler_s_sigterm_to_every_process_of_an_mpi_job_leaves_it_interrup
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "completed" and summary["final"]["time"] == pytest.approx(0.04, rel=1e-12)
+
+
+def _start_dropped_strip(write_scene, out, ranks: int) -> tuple[list[str], subprocess.Popen]:
+    """``lcfilm run`` of the dropped strip into ``out`` (on ``ranks`` ranks, 0: serial), once 30 steps are in."""
+    scene_file = write_scene(RESUMED, "drop.toml")
+    command = (mpirun(ranks) if ranks else []) + lcfilm_command() + ["run", str(scene_file), "--out", str(out)]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               env=dict(os.environ, PYTHONUNBUFFERED="1"))
+    history = out / "history.csv"
+    deadline = time.monotonic() + TIMEOUT
+    while not (history.exists() and len(history.read_text().splitlines()) > 30):
+        assert process.poll() is None and time.monotonic() < deadline, "finished before it could be stopped"
+        time.sleep(0.02)
+    return command, process
 
 
 LAUNCHERS = (b"mpirun", b"mpiexec", b"prterun", b"orterun")
