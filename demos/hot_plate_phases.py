@@ -30,8 +30,8 @@
 #   read the energy balance every dynamic run reports.
 #
 # `LCFILM_FAST=1` (the test suite) runs two temperatures for 5 ms. The full
-# table (3 shapes × 8 temperatures, 2 runs at a time) takes about half an
-# hour on 2 cores; `LCFILM_PHASE_JOBS` sets how many run at once.
+# table (3 shapes × 8 temperatures, 2 runs at a time) takes about 40 min on
+# 2 cores; `LCFILM_PHASE_JOBS` sets how many run at once.
 
 # +
 import json
@@ -82,10 +82,10 @@ for name, vertices in SHAPES.items():
     rows[name] = lcfilm.sweep(SCENE, {"temperature.plate": PLATES}, out=output / f"phases_{name}",
                               overrides=overrides(vertices), jobs=JOBS, resume=True)
     for row in rows[name]:
-        speed = row["forward_tip_speed_mm_s"]
+        speed, wall = row["forward_tip_speed_mm_s"], row["wall_s"]
         print(f"{name:9s} {row['temperature.plate']:5.1f} °C: {row['status']}, {row['motion']}, "
               f"{row['cycles']} cycles, tip speed {'—' if speed is None else f'{speed:.0f} mm/s'}, "
-              f"{row['wall_s']:.0f} s")
+              f"{'—' if wall is None else f'{wall:.0f}'} s")
 
 # ## The phase table as a picture
 #
@@ -100,8 +100,8 @@ print(f"wrote {picture}")
 # ## One animation per shape
 #
 # The run at the seed's 72 °C of each shape, coloured by temperature, every
-# 4th written frame (0.4 s of film time apart): the section's frames are
-# swept across the width w(x), so the film is drawn whole.
+# 4th written frame (about 0.2 s of film time apart): the section's frames
+# are swept across the width w(x), so the film is drawn whole.
 
 for name, records in rows.items():
     seed_plate = next(r for r in records if r["temperature.plate"] == 72.0)
@@ -126,7 +126,8 @@ raised = lcfilm.Scene.from_toml(SCENE, overrides=[
     "temperature.plate={ time = [0.0, 4.0, 5.0], value = [72.0, 72.0, 90.0] }",
     f"dynamics.end_time={10.0 if not FAST else END}"])
 result = lcfilm.solve(raised, out=output / "raised_plate")
-balance = json.loads((output / "raised_plate" / "summary.json").read_text())["dynamics"]["energy_balance"]
+dynamics = json.loads((output / "raised_plate" / "summary.json").read_text()).get("dynamics") or {}
+balance = dynamics.get("energy_balance") or {}
 motion = result.motion or {}
 print(f"plate raised to 90 °C: {result.status}; {motion.get('classification')}: {motion.get('reason')}")
-print("energy balance (N mm): " + ", ".join(f"{key} {value:.3g}" for key, value in balance.items()))
+print("energy balance (N mm): " + (", ".join(f"{key} {value:.3g}" for key, value in balance.items()) or "none"))

@@ -3,6 +3,7 @@ command's exit, which all ranks take together with one code."""
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
 from collections.abc import Callable
@@ -66,8 +67,14 @@ class ExitAgreement:
         comm = self.comm
         if comm.size == 1 or code == 0:
             return
-        sys.stdout.flush()
-        sys.stderr.flush()
-        comm.barrier()  # every rank has printed what it prints
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(OSError, ValueError):  # a launcher that no longer reads them
+                stream.flush()
+        request = comm.Ibarrier()  # every rank has printed what it prints (bounded, as agree's)
+        deadline = time.monotonic() + EXIT_WAIT_S
+        while not request.Test():
+            if time.monotonic() > deadline:
+                return
+            time.sleep(0.005)
         if comm.rank != 0:
             time.sleep(EXIT_LAG_S)

@@ -355,10 +355,12 @@ def _exchange_ramped(gap_mm: float, t: np.ndarray, times, plates) -> np.ndarray:
 
 def test_heat_exchange_follows_a_plate_raised_during_the_run():
     """The plate held at 70 °C, raised to 90 °C between 0.5 and 1 s, then held (the seed's plate raised past
-    T_g): clamped 0.2 mm above it (τ = 262 ms), the film follows the balance's exact solution for a
-    ramped plate within the scheme's first-order error (the plate held at each step's end: at most the
-    ramp's rate in T_eq × Δt = 19.7 K/s × 20 ms = 0.39 K, measured 0.31 K), and settles on
-    T_eq(90 °C) = 85.27 °C; a plate that was not raised would leave it at 66.70 °C."""
+    T_g): clamped 0.2 mm above it (τ = 262 ms). Each step is the scheme's own exact update with the plate
+    held at the step's end, T_{n+1} = T_eq(t_{n+1}) + (T_n − T_eq(t_{n+1})) exp(−Δt/τ), to round-off; and
+    that is within its first-order lag of the balance's exact solution for a ramped plate: on a steady ramp
+    of T_eq at rate c = 40 K/s × H/(H + h_air) = 37.1 K/s it lags by c (τ − Δt/(exp(Δt/τ) − 1)) ≈ c Δt/2 =
+    0.37 K at Δt = 20 ms (measured 0.31 K). It settles on T_eq(90 °C) = 85.27 °C; a plate that was not
+    raised would leave it at 66.70 °C."""
     text = HEAT_EXCHANGE.format(clamp="x-min", gravity="", plane=-0.2, end=4.0).replace(
         "time_step = 1e-3", "time_step = 0.02\nmax_step = 0.02").replace(
         "plate = 70.0", "plate = { time = [0.0, 0.5, 1.0], value = [70.0, 70.0, 90.0] }")
@@ -369,10 +371,17 @@ def test_heat_exchange_follows_a_plate_raised_during_the_run():
     assert result.completed, result.message
     t = np.array([s["time"] for s in result.steps])
     got = np.array([s["temperature_max"] for s in result.steps])
-    expected = _exchange_ramped(0.2, t, (0.0, 0.5, 1.0), (70.0, 70.0, 90.0))
-    assert np.max(np.abs(got - expected)) < 0.39
-    assert np.max(np.abs(got - expected)[t > 3.0]) < 0.01
     H = 0.026 / (0.2e-3 + 5e-6)
+    tau = 1200.0 * 1500.0 * 20e-6 / (H + 10.0)
+    equilibrium = (H * np.interp(t, (0.0, 0.5, 1.0), (70.0, 70.0, 90.0)) + 250.0) / (H + 10.0)
+    scheme = [25.0]
+    for dt, target in zip(np.diff(t), equilibrium[1:]):
+        scheme.append(target + (scheme[-1] - target) * np.exp(-dt / tau))
+    assert np.allclose(got, scheme, rtol=0, atol=1e-9)
+    expected = _exchange_ramped(0.2, t, (0.0, 0.5, 1.0), (70.0, 70.0, 90.0))
+    rate = 40.0 * H / (H + 10.0)
+    assert np.max(np.abs(got - expected)) < rate * 0.02 / 2
+    assert np.max(np.abs(got - expected)[t > 3.0]) < 0.01
     assert got[-1] == pytest.approx((H * 90.0 + 250.0) / (H + 10.0), abs=0.01)
 
 
@@ -384,14 +393,16 @@ def test_a_plate_temperature_table_is_checked():
         Temperature(**base, plate_time=(0.5,), plate_value=(70.0,))
     with pytest.raises(SceneError, match="temperature.plate"):
         Temperature(kind="uniform", plate_time=(0.0,), plate_value=(70.0,))
+    with pytest.raises(SceneError, match="not both"):
+        Temperature(**base, plate=80.0, plate_time=(0.0,), plate_value=(70.0,))
     data = {"kind": "heat-exchange", "air": 25.0, "initial": 25.0, "plate": {"time": [0.0], "values": [70.0]}}
     with pytest.raises(SceneError, match="temperature.plate"):
         temperature_from_dict(data)
     data["plate"] = {"time": [0.0, 1.0], "value": [70.0, "hot"]}
     with pytest.raises(SceneError, match="temperature.plate.value"):
         temperature_from_dict(data)
-    data["plate"] = "hot"
-    with pytest.raises(SceneError, match="temperature.plate"):
+    data["plate"] = [70.0, 80.0]
+    with pytest.raises(SceneError, match=r"temperature\.plate: expected a number or a table"):
         temperature_from_dict(data)
 
 

@@ -198,7 +198,7 @@ def render(results: str | Path, wanted=None, field: str = "curvature", size=(120
            directory: str | Path | None = None, every: int = 1) -> list[Path]:
     """PNGs of the chosen frames (and, with ``animate``, a GIF/MP4 of every ``every``-th frame and the last);
     returns the paths."""
-    if not (isinstance(every, int) and every >= 1):
+    if not (isinstance(every, int) and not isinstance(every, bool) and every >= 1):
         raise ValueError(f"every: expected a whole number of frames >= 1, got {every!r}")
     results = Path(results)
     pv = _pyvista()

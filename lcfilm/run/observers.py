@@ -147,21 +147,42 @@ class ResultsWriterObserver:
         self.summary_seconds = 0.0
         self._written = False
         self._run: RunState | None = None
-        self._writing = False  # a summary being written: the signal's own write waits for none
+        self._writing = False  # a summary being written: the signal's own write comes after it
         stop.when_asked(self._interrupted)
 
     def _interrupted(self, signal_name: str) -> None:
         """At SIGTERM or SIGINT (from the handler, rank 0 writes): summary.json says at once that the run is
-        stopping and how to go on, in case its launcher ends it before the next converged step."""
+        stopping and how to go on, in case its launcher ends it before the next converged step. Inside
+        another summary write it waits for that write's end (``_write_summary``)."""
         run = self._run
-        if run is None or self._writing or not run.result.steps:
+        if run is None or self._writing or run.result.status != "running" or not run.result.steps:
             return
+        self.writer.write_summary(self._stopping_summary(run, signal_name))
+
+    def _stopping_summary(self, run: RunState, signal_name: str) -> dict:
         last = run.result.steps[-1]
         at = f", t = {last['time']:.6g} s" if "time" in last else ""
-        message = (f"interrupted by {signal_name} after step {last['step']}{at}: the run stops at its next "
-                   f"converged step; if it ended before that, `lcfilm run --resume {self.writer.directory}` goes "
-                   "on from its last checkpoint")
-        self.writer.write_summary({**run.result.summary(), "status": "interrupted", "message": message})
+        how = (f"if it ended before that, `lcfilm run --resume {self.writer.directory}` goes on from its last "
+               "checkpoint" if run.problem.scene.dynamics is not None else
+               "a quasi-static run starts again from the flat film")
+        message = f"interrupted by {signal_name} after step {last['step']}{at}: the run stops at its next " \
+                  f"converged step; {how}"
+        return {**run.result.summary(), "status": "interrupted", "message": message}
+
+    def _write_summary(self, summary: dict) -> None:
+        """summary.json, with the signal handler's own write held off meanwhile; once a stop has been asked
+        for, a running run's summary says it is stopping instead (a later kill leaves that)."""
+        self._writing = True
+        try:
+            asked = stop.REQUEST.signal_name
+            if asked and summary.get("status") == "running" and self._run is not None and self._run.result.steps:
+                summary = self._stopping_summary(self._run, asked)
+            self.writer.write_summary(summary)
+        finally:
+            self._writing = False
+        asked = stop.REQUEST.signal_name
+        if asked and summary.get("status") == "running":  # the signal came during the write
+            self._interrupted(asked)
 
     def _frame(self, run: RunState, index: int, shape: CenterlineShape) -> None:
         problem = run.problem
@@ -170,11 +191,7 @@ class ResultsWriterObserver:
 
     def _summary(self, run: RunState) -> None:  # rank 0 writes
         tick = time.perf_counter()
-        self._writing = True
-        try:
-            self.writer.write_summary(run.result.summary())
-        finally:
-            self._writing = False
+        self._write_summary(run.result.summary())
         self.summary_seconds += time.perf_counter() - tick
 
     def _attempt(self, run: RunState, write, *args) -> None:
@@ -210,7 +227,7 @@ class ResultsWriterObserver:
         try:
             if last % self.every != 0 and result.shape is not None:
                 self._frame(run, last, result.shape)
-            self._writing = True
+            self._writing = True  # the run's last word: no signal's write after it
             self.writer.write_summary(result.summary())
         except OSError as error:  # the ranks are past their last collective step: the run has failed
             result.status = "failed"

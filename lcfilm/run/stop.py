@@ -75,9 +75,15 @@ def stop_on_signals():
     try:
         yield
     finally:
+        stopped_by = REQUEST.signal_name
         for number, handler in previous.items():
             signal.signal(number, handler)
+        if stopped_by == "SIGTERM":
+            # The launcher's forwarded copy may come while the ranks agree on their exit: the process is
+            # ending on this SIGTERM already, so a repeat must not kill it before it has said so.
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)
         REQUEST.signal_name = None
+        REQUEST.callbacks.clear()
 
 
 class StopObserver:

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import SceneError, check_keys, finite, point, positive, require, typed
+from .errors import SceneError, check_keys, finite, point, positive, require
 
 TEMPERATURE_KINDS = ("uniform", "table", "gradient", "function", "hot-plate", "heat-exchange")
 FIELD_KINDS = ("gradient", "function", "hot-plate", "heat-exchange")  # temperatures that vary over the film
@@ -102,6 +102,8 @@ class Temperature:
             require(self.kind in ("hot-plate", "heat-exchange"), "temperature.plate",
                     "only kind = 'hot-plate' or 'heat-exchange' takes a plate temperature")
             _check_table(self.plate_time, self.plate_value, "temperature.plate.time", "temperature.plate.value")
+            require(self.plate is None or self.plate == self.plate_value[0], "temperature.plate",
+                    f"a number or a table, not both (got {self.plate!r} and a table from {self.plate_value[0]!r})")
             object.__setattr__(self, "plate", float(self.plate_value[0]))
         if self.kind == "hot-plate":
             for name in ("plate", "far", "distance"):
@@ -242,5 +244,7 @@ def temperature_from_dict(data: dict) -> Temperature:
                 require(key in plate, f"{p}.plate.{key}", "required for a plate temperature table")
                 kwargs[field_name(f"{p}.plate", key)] = _numbers(plate[key], f"{p}.plate.{key}")
         else:
-            kwargs["plate"] = typed(data, "plate", float, p)
+            require(isinstance(plate, (int, float)) and not isinstance(plate, bool), f"{p}.plate",
+                    f"expected a number or a table {{ time = [...], value = [...] }}, got {plate!r}")
+            kwargs["plate"] = float(plate)
     return Temperature(**kwargs)
