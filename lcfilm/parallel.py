@@ -48,14 +48,10 @@ class ExitAgreement:
         comm = self.comm
         if comm.size == 1:
             return code, line
-        request = comm.Ibarrier()
-        deadline = time.monotonic() + wait
-        while not request.Test():
-            if time.monotonic() > deadline:
-                if line:
-                    print(line, flush=True, file=sys.stderr)
-                comm.Abort(code or 3)
-            time.sleep(0.005)
+        if not self._all_come(wait):
+            if line:
+                print(line, flush=True, file=sys.stderr)
+            comm.Abort(code or 3)
         codes = comm.allgather((code, line))
         worst = max(codes, key=lambda item: item[0])
         return worst[0], worst[1]
@@ -70,11 +66,15 @@ class ExitAgreement:
         for stream in (sys.stdout, sys.stderr):
             with contextlib.suppress(OSError, ValueError):  # a launcher that no longer reads them
                 stream.flush()
-        request = comm.Ibarrier()  # every rank has printed what it prints (bounded, as agree's)
-        deadline = time.monotonic() + EXIT_WAIT_S
+        if self._all_come(EXIT_WAIT_S) and comm.rank != 0:  # every rank has printed what it prints
+            time.sleep(EXIT_LAG_S)
+
+    def _all_come(self, wait: float) -> bool:
+        """A barrier that gives up after ``wait`` s (False): a peer stuck elsewhere must not hang this rank."""
+        request = self.comm.Ibarrier()
+        deadline = time.monotonic() + wait
         while not request.Test():
             if time.monotonic() > deadline:
-                return
+                return False
             time.sleep(0.005)
-        if comm.rank != 0:
-            time.sleep(EXIT_LAG_S)
+        return True

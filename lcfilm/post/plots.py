@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import re
 from pathlib import Path
 
 import numpy as np
 
+from ..scene.overrides import to_text
 from .records import read_steps
 
 logger = logging.getLogger(__name__)
@@ -162,5 +164,63 @@ def phase_picture(rows: dict[str, list[dict]], key: str, path: str | Path, title
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def sweep_picture(keys: list[str], values, rows: list[dict], name: str, path: str | Path) -> Path:
+    """A sweep's picture (``lcfilm sweep``'s sweep.png): against the first of ``keys`` (its ``values``), the
+    motion class and the forward tip speed of films on a plate, or the final turns of static runs, from the
+    completed ``rows``; one line per combination of the other keys."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    first, others = keys[0], keys[1:]
+    values = list(values)
+    done = [r for r in rows if r["status"] == "completed"]
+    numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+
+    def x_of(record):
+        return float(record[first]) if numeric else values.index(record[first])
+
+    groups: dict[str, list[dict]] = {}
+    for record in done:
+        label = " ".join(f"{k}={to_text(record[k])}" for k in others)
+        groups.setdefault(label, []).append(record)
+    moving = any(r["motion"] for r in done)
+    panels = [("motion", "motion class"), ("forward_tip_speed_mm_s", "forward tip speed (mm/s)")] if moving \
+        else [("turns", "final turns")]
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.2 * len(panels), 3.8), squeeze=False, sharex=True)
+    classes = sorted({r["motion"] for r in done if r["motion"]})
+    for ax, (name, label) in zip(axes[0], panels):
+        drawn = False
+        for group, records in groups.items():
+            records = sorted(records, key=x_of)
+            if name == "motion":
+                ys = [classes.index(r["motion"]) if r["motion"] else math.nan for r in records]
+            else:
+                ys = [math.nan if r[name] is None else float(r[name]) for r in records]
+            drawn = drawn or any(not math.isnan(y) for y in ys)
+            ax.plot([x_of(r) for r in records], ys, "o-" if name != "motion" else "o", label=group or None)
+        if not drawn:  # e.g. no forward tip speed: no run rocked through a cycle
+            ax.text(0.5, 0.5, "none of the runs has one", transform=ax.transAxes, ha="center", va="center")
+        if name == "motion":
+            ax.set_yticks(range(len(classes)))
+            ax.set_yticklabels(classes)
+            ax.set_ylim(-0.5, len(classes) - 0.5)
+        ax.set(xlabel=first, ylabel=label)
+        if not numeric:
+            ax.set_xticks(range(len(values)))
+            ax.set_xticklabels([to_text(v) for v in values])
+        if len(groups) > 1:
+            ax.legend(fontsize="small")
+    failed = len(rows) - len(done)
+    fig.suptitle(f"{name}: {len(done)} of {len(rows)} runs completed"
+                 + (f" ({failed} not)" if failed else ""))
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

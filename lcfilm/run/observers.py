@@ -227,15 +227,13 @@ class ResultsWriterObserver:
         try:
             if last % self.every != 0 and result.shape is not None:
                 self._frame(run, last, result.shape)
-            self._writing = True  # the run's last word: no signal's write after it
-            self.writer.write_summary(result.summary())
+            self._write_summary(result.summary())  # the run's last word: it has ended, no signal writes after it
         except OSError as error:  # the ranks are past their last collective step: the run has failed
             result.status = "failed"
             result.message = f"{result.message}; then the results could not be written to {self.writer.directory}: " \
                 f"{error}"
             logger.error("the results could not be written to %s: %s", self.writer.directory, error)
         finally:
-            self._writing = False
             self.writer.close()
 
 

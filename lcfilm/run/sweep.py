@@ -20,7 +20,6 @@ import io
 import itertools
 import json
 import logging
-import math
 import os
 import re
 import shlex
@@ -36,6 +35,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..post.plots import sweep_picture
 from ..scene import FIDELITIES, Scene, SceneError
 from ..scene.errors import require
 from ..scene.overrides import normalise_key, override_pairs, parse_value, to_literal, to_text
@@ -420,64 +420,10 @@ def plot(plan: SweepPlan, rows: list[dict]) -> Path | None:
     if not done:
         return None
     try:
-        return _plot(plan, rows, done)
+        return sweep_picture(plan.keys, dict(plan.vary)[plan.keys[0]], rows, plan.scene.name, plan.out / PLOT_FILE)
     except Exception as error:  # noqa: BLE001 - a picture is worth no sweep: say why there is none
         logger.warning("no %s: %s: %s", PLOT_FILE, type(error).__name__, error)
         return None
-
-
-def _plot(plan: SweepPlan, rows: list[dict], done: list[dict]) -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    first, others = plan.keys[0], plan.keys[1:]
-    values = [v for v in dict(plan.vary)[first]]
-    numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
-
-    def x_of(record):
-        return float(record[first]) if numeric else values.index(record[first])
-
-    groups: dict[str, list[dict]] = {}
-    for record in done:
-        label = " ".join(f"{k}={to_text(record[k])}" for k in others)
-        groups.setdefault(label, []).append(record)
-    moving = any(r["motion"] for r in done)
-    panels = [("motion", "motion class"), ("forward_tip_speed_mm_s", "forward tip speed (mm/s)")] if moving \
-        else [("turns", "final turns")]
-    fig, axes = plt.subplots(1, len(panels), figsize=(6.2 * len(panels), 3.8), squeeze=False, sharex=True)
-    classes = sorted({r["motion"] for r in done if r["motion"]})
-    for ax, (name, label) in zip(axes[0], panels):
-        drawn = False
-        for group, records in groups.items():
-            records = sorted(records, key=x_of)
-            if name == "motion":
-                ys = [classes.index(r["motion"]) if r["motion"] else math.nan for r in records]
-            else:
-                ys = [math.nan if r[name] is None else float(r[name]) for r in records]
-            drawn = drawn or any(not math.isnan(y) for y in ys)
-            ax.plot([x_of(r) for r in records], ys, "o-" if name != "motion" else "o", label=group or None)
-        if not drawn:  # e.g. no forward tip speed: no run rocked through a cycle
-            ax.text(0.5, 0.5, "none of the runs has one", transform=ax.transAxes, ha="center", va="center")
-        if name == "motion":
-            ax.set_yticks(range(len(classes)))
-            ax.set_yticklabels(classes)
-            ax.set_ylim(-0.5, len(classes) - 0.5)
-        ax.set(xlabel=first, ylabel=label)
-        if not numeric:
-            ax.set_xticks(range(len(values)))
-            ax.set_xticklabels([to_text(v) for v in values])
-        if len(groups) > 1:
-            ax.legend(fontsize="small")
-    failed = len(rows) - len(done)
-    fig.suptitle(f"{plan.scene.name}: {len(done)} of {len(rows)} runs completed"
-                 + (f" ({failed} not)" if failed else ""))
-    fig.tight_layout()
-    path = plan.out / PLOT_FILE
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
 
 
 def write_jobs(plan: SweepPlan, path: str | Path, command: str = "lcfilm") -> Path:
