@@ -23,11 +23,13 @@ def library_versions() -> dict[str, str]:
     return {"dolfinx": dolfinx.__version__, "petsc": ".".join(str(v) for v in PETSc.Sys.getVersion())}
 
 
-def vector_space(mesh, family: str, degree: int):
-    """Vector-valued (3 components) Lagrange/DG space."""
+def vector_space(mesh, family: str, degree: int, dim: int | None = None):
+    """Vector-valued Lagrange/DG space: the mesh's dimension of components, or ``dim`` (a shell's
+    displacement has 3 on its 2D mesh)."""
+    dim = dim or mesh.geometry.dim
     if NEW_API:
-        return dolfinx.fem.functionspace(mesh, (family, degree, (mesh.geometry.dim,)))
-    return dolfinx.fem.VectorFunctionSpace(mesh, (family, degree))
+        return dolfinx.fem.functionspace(mesh, (family, degree, (dim,)))
+    return dolfinx.fem.VectorFunctionSpace(mesh, (family, degree), dim=dim)
 
 
 def tensor_space(mesh, family: str, degree: int, shape: tuple[int, int] | None = None):

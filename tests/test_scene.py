@@ -185,3 +185,12 @@ def test_a_polygon_s_default_centerline_spans_the_film_at_mid_height(vertices, l
 
     start, end = Geometry(shape="polygon", vertices=vertices).default_centerline()
     assert np.allclose([start, end], line, rtol=0, atol=1e-12)
+
+
+def test_a_shell_model_is_refused_with_where_it_stands():
+    """The shell's forms exist (lcfilm.fem.shell) but no scene runs on them yet: say so, not 'unknown'."""
+    from lcfilm.scene import Model
+
+    with pytest.raises(SceneError, match="model.kind") as info:
+        Model(kind="shell")
+    assert "not a scene's model yet" in str(info.value) and "docs/notes/shell.md" in str(info.value)

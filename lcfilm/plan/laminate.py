@@ -106,8 +106,8 @@ def uniform_through_thickness(scene: Scene) -> bool:
             or (d.profile == "twist" and d.angle_bottom == d.angle_top))
 
 
-def stack_response(scene: Scene, xy: np.ndarray, temperature: float) -> StackResponse:
-    """Laminate theory at in-plane points ``xy`` (p, 2) at one uniform temperature."""
+def stack_stiffness(scene: Scene, xy: np.ndarray, temperature: float) -> tuple[np.ndarray, ...]:
+    """A, B, D (p, 3, 3) and N*, M* (p, 3) about the bottom face (z from 0 to h) at in-plane points ``xy``."""
     xy = np.asarray(xy, dtype=float)
     h = scene.geometry.thickness.evaluate(xy[:, 0], xy[:, 1])
     gamma = in_plane_angle(scene.director.in_plane, xy[:, 0], xy[:, 1])
@@ -130,6 +130,14 @@ def stack_response(scene: Scene, xy: np.ndarray, temperature: float) -> StackRes
         Qe = np.einsum("kij,kj->ki", Q, e_star)
         N_star += Qe * w0[:, None]
         M_star += Qe * w1[:, None]
+    return A, B, D, N_star, M_star
+
+
+def stack_response(scene: Scene, xy: np.ndarray, temperature: float) -> StackResponse:
+    """Laminate theory at in-plane points ``xy`` (p, 2) at one uniform temperature."""
+    xy = np.asarray(xy, dtype=float)
+    h = scene.geometry.thickness.evaluate(xy[:, 0], xy[:, 1])
+    A, B, D, N_star, M_star = stack_stiffness(scene, xy, temperature)
     system = np.block([[A, B], [B, D]])
     solution = np.linalg.solve(system, np.concatenate([N_star, M_star], axis=1)[:, :, None])[:, :, 0]
     eps0, kappa = solution[:, :3], solution[:, 3:]

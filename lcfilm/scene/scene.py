@@ -123,6 +123,8 @@ class Model:
                 f"expected 'auto', 'plane-stress' or 'plane-strain', got {self.across!r}")
         require(self.fidelity in FIDELITIES, "model.fidelity",
                  f"expected one of {', '.join(FIDELITIES)}, got {self.fidelity!r}")
+        require(self.kind != "shell", "model.kind", "the shell is not a scene's model yet (its formulation and "
+                "its limits: docs/notes/shell.md); expected one of " + ", ".join(MODEL_KINDS))
         require(self.kind in MODEL_KINDS, "model.kind", f"expected one of {', '.join(MODEL_KINDS)}, got {self.kind!r}")
         if self.size is not None:
             positive(self.size, "model.size")

@@ -1,0 +1,207 @@
+"""A Kirchhoff–Love shell of the film, in pure UFL: its kinematics, its stack energy and its forms.
+
+The shell's reference surface is the film's bottom face, the plane z = 0 of a flat 2D mesh (a tapered film
+has no flat mid-surface; the bottom face is the one that meets a plate). The unknown is that face's
+displacement u (3 components on the 2D mesh), so φ = X + u is the deformed face, a_α = ∂φ/∂X_α its
+tangents and n = a₁ × a₂ / |a₁ × a₂| its normal. A point at height z above it goes to φ + z n, whose
+in-plane Green–Lagrange strain is ε − z b to first order in z, with
+
+    ε_αβ = ½ (a_α · a_β − δ_αβ),   b_αβ = n · ∂²φ/∂X_α∂X_β,
+
+exact for any rotation (the film's strain is small, its rotation is not). Through the thickness the film is
+the laminate of ``plan.laminate`` (plane stress in each ply, the plies' stiffness and eigenstrain integrated
+from the bottom face), so its energy per area is quadratic in (ε, b):
+
+    W = ½ εᵀ A ε − εᵀ B b + ½ bᵀ D b − εᵀ N* + bᵀ M*      (Voigt: xx, yy, 2 xy).
+
+The displacement is continuous (Lagrange) but its slope is not: the bending term is completed by a
+symmetric interior penalty on the jump of the slope across each interior facet (C⁰ interior penalty, as
+Engel et al. 2002 for plates, here on the exact normals), and a clamped edge holds its slope by the same
+terms (Nitsche). The energy is the functional; residual and Jacobian are its derivatives, the Jacobian
+with the mixed-integration-point stress of ``fem.forms`` (the stress resultants the last iterate's
+linearised strains predict), which keeps Newton's large-rotation steps from predicting spurious membrane
+forces.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import dolfinx.fem
+import dolfinx.mesh
+import numpy as np
+import ufl
+from ufl.algorithms import expand_derivatives
+
+from .. import _compat
+from ..plan.laminate import stack_stiffness
+
+PENALTY = 10.0  # interior-penalty factor on D / h: measured stable for degrees 2 and 3 (docs/notes/shell.md)
+
+
+@dataclass(frozen=True)
+class Stack:
+    """The laminate's stiffness and eigenstrain resultants about the bottom face (UFL: constants or DG0
+    fields): A, B, D 3×3 (Voigt xx, yy, 2xy), N*, M* 3-vectors, and ``bending`` the scale of D the penalty
+    takes (a scalar)."""
+
+    A: object
+    B: object
+    D: object
+    N_star: object
+    M_star: object
+    bending: object
+
+
+def voigt(t):
+    """(t_xx, t_yy, 2 t_xy) of a symmetric 2×2 tensor: the engineering shear."""
+    return ufl.as_vector([t[0, 0], t[1, 1], 2.0 * t[0, 1]])
+
+
+def tensor(v):
+    """The symmetric 2×2 tensor of a stress-like Voigt vector (v_xx, v_yy, v_xy)."""
+    return ufl.as_matrix([[v[0], v[2]], [v[2], v[1]]])
+
+
+def unit_normal(F):
+    """n = a₁ × a₂ / |a₁ × a₂| of a 3×2 tangent matrix F."""
+    c = ufl.cross(F[:, 0], F[:, 1])
+    return c / ufl.sqrt(ufl.dot(c, c))
+
+
+def tangents(X, u):
+    """F = ∂φ/∂X (3×2) of the deformed face φ = X + u, X the 2D mesh's coordinates."""
+    return ufl.grad(ufl.as_vector([X[0], X[1], 0.0]) + u)
+
+
+def surface_strains(X, u):
+    """Membrane strain ε and bending strain b (Voigt) of the displacement u."""
+    F = tangents(X, u)
+    n = unit_normal(F)
+    G = ufl.grad(F)
+    b = ufl.as_matrix([[ufl.dot(n, G[:, i, j]) for j in range(2)] for i in range(2)])
+    return voigt(0.5 * (F.T * F - ufl.Identity(2))), voigt(b)
+
+
+def linearised_surface_strains(X, u_base, w):
+    """ε and b at u_base plus their first variation along w: what the mixed Newton's stress is of."""
+    F = tangents(X, u_base)
+    G = ufl.grad(F)
+    dF = ufl.grad(w)
+    dG = ufl.grad(dF)
+    c = ufl.cross(F[:, 0], F[:, 1])
+    size = ufl.sqrt(ufl.dot(c, c))
+    n = c / size
+    dc = ufl.cross(dF[:, 0], F[:, 1]) + ufl.cross(F[:, 0], dF[:, 1])
+    dn = (dc - ufl.dot(n, dc) * n) / size
+    e = 0.5 * (F.T * F - ufl.Identity(2)) + ufl.sym(F.T * dF)
+    b = ufl.as_matrix([[ufl.dot(n, G[:, i, j]) + ufl.dot(dn, G[:, i, j]) + ufl.dot(n, dG[:, i, j])
+                        for j in range(2)] for i in range(2)])
+    return voigt(e), voigt(b)
+
+
+def resultants(stack: Stack, e, b):
+    """Membrane force N = ∂W/∂ε and moment M = ∂W/∂b (Voigt, per length) at strains (ε, b)."""
+    return stack.A * e - stack.B * b - stack.N_star, -stack.B.T * e + stack.D * b + stack.M_star
+
+
+def energy_density(stack: Stack, e, b):
+    """W(ε, b) per reference area."""
+    return (0.5 * ufl.dot(e, stack.A * e) - ufl.dot(e, stack.B * b) + 0.5 * ufl.dot(b, stack.D * b)
+            - ufl.dot(e, stack.N_star) + ufl.dot(b, stack.M_star))
+
+
+def slope_jump(F, normal):
+    """The jump across an interior facet of the slope normal to it: (∂φ/∂ν⁺ − ∂φ/∂ν⁻) · n̄, n̄ the mean of the
+    two sides' normals (the facet's rotation jump: zero for a C¹ surface)."""
+    mean = unit_normal(F("+")) + unit_normal(F("-"))
+    mean = mean / ufl.sqrt(ufl.dot(mean, mean))
+    return ufl.dot(F("+") * normal("+") - F("-") * normal("+"), mean)
+
+
+@dataclass
+class ShellForms:
+    energy: ufl.Form
+    residual: ufl.Form
+    jacobian: ufl.Form
+
+
+def shell_forms(stack: Stack, mesh, u, u_base, v, du, quadrature_degree: int, clamped=None,
+                placeholders=None) -> ShellForms:
+    """The shell's energy, residual and mixed-Newton Jacobian.
+
+    ``clamped``: a ds measure over the clamped edges (their slope held flat, n = e_z), or None.
+    ``placeholders``: two 3-vector Functions (any space) standing for the resultants while the geometric
+    stiffness is derived; they are replaced by the mixed stress's correction and never assembled."""
+    X = ufl.SpatialCoordinate(mesh)
+    metadata = {"quadrature_degree": quadrature_degree}
+    dx = ufl.Measure("dx", domain=mesh, metadata=metadata)
+    dS = ufl.Measure("dS", domain=mesh, metadata=metadata)
+    e, b = surface_strains(X, u)
+    N, M = resultants(stack, e, b)
+    F = tangents(X, u)
+    normal = ufl.FacetNormal(mesh)
+    # The penalty scales with D over the cell's height normal to the facet (area / facet length): on a
+    # stretched cell the cell diameter would under-penalise its long facets.
+    height = ufl.CellVolume(mesh) / ufl.FacetArea(mesh)
+    jump = slope_jump(F, normal)
+    moment = 0.5 * (ufl.dot(normal("+"), tensor(M)("+") * normal("+"))
+                    + ufl.dot(normal("+"), tensor(M)("-") * normal("+")))
+    penalty = PENALTY * 0.5 * (stack.bending("+") + stack.bending("-")) / (0.5 * (height("+") + height("-")))
+    energy = energy_density(stack, e, b) * dx + (-moment * jump + 0.5 * penalty * jump**2) * dS
+    if clamped is not None:
+        edge_jump = ufl.dot(F * normal, ufl.as_vector([0.0, 0.0, 1.0]))
+        edge_moment = ufl.dot(normal, tensor(M) * normal)
+        energy += (-edge_moment * edge_jump + 0.5 * PENALTY * stack.bending / height * edge_jump**2) * clamped
+    residual = ufl.derivative(energy, u, v)
+    jacobian = ufl.derivative(residual, u, du)
+    if placeholders is not None:
+        # J = J(u) + G(N_mixed − N(u), M_mixed − M(u)), G the geometric stiffness of given resultants: the
+        # mixed Newton of fem.forms, on the shell's resultants.
+        N_c, M_c = placeholders
+        geometric = expand_derivatives(ufl.derivative(ufl.derivative(
+            (ufl.dot(N_c, e) + ufl.dot(M_c, b)) * dx, u, v), u, du))
+        N_mixed, M_mixed = resultants(stack, *linearised_surface_strains(X, u_base, u - u_base))
+        jacobian = jacobian + ufl.replace(geometric, {N_c: N_mixed - N, M_c: M_mixed - M})
+    return ShellForms(energy=energy, residual=residual, jacobian=jacobian)
+
+
+class StackFields:
+    """The scene's stack (``plan.laminate.stack_stiffness``: its plies, director and thickness at each cell's
+    midpoint) as DG0 fields on the shell's 2D mesh, refreshed at a uniform temperature."""
+
+    def __init__(self, scene, mesh):
+        self.scene = scene
+        tdim = mesh.topology.dim
+        imap = mesh.topology.index_map(tdim)
+        count = imap.size_local + imap.num_ghosts
+        self.midpoints = dolfinx.mesh.compute_midpoints(mesh, tdim, np.arange(count, dtype=np.int32))[:, :2]
+        matrices = _compat.tensor_space(mesh, "DG", 0, (3, 3))
+        vectors = _compat.vector_space(mesh, "DG", 0, dim=3)
+        scalars = _compat.scalar_space(mesh, "DG", 0)
+        self.functions = {name: dolfinx.fem.Function(matrices, name=f"stack_{name}") for name in ("A", "B", "D")}
+        self.functions.update({name: dolfinx.fem.Function(vectors, name=f"stack_{name}")
+                               for name in ("N_star", "M_star")})
+        self.functions["bending"] = dolfinx.fem.Function(scalars, name="stack_bending")
+        spaces = {"A": matrices, "B": matrices, "D": matrices, "N_star": vectors, "M_star": vectors,
+                  "bending": scalars}
+        self._dofs = {name: _cell_blocks(space, count) for name, space in spaces.items()}
+        self.stack = Stack(**self.functions)
+        self.temperature = None
+
+    def set_temperature(self, temperature: float) -> None:
+        A, B, D, N_star, M_star = stack_stiffness(self.scene, self.midpoints, float(temperature))
+        values = {"A": A, "B": B, "D": D, "N_star": N_star, "M_star": M_star,
+                  "bending": 0.5 * (D[:, 0, 0] + D[:, 1, 1])}
+        for name, per_cell in values.items():
+            function = self.functions[name]
+            dofs = self._dofs[name]
+            width = int(np.prod(function.ufl_shape)) if function.ufl_shape else 1
+            function.x.array.reshape(-1, width)[dofs] = per_cell.reshape(len(dofs), width)
+            function.x.scatter_forward()
+        self.temperature = float(temperature)
+
+
+def _cell_blocks(space, count: int) -> np.ndarray:
+    """The DG0 block index of each local cell."""
+    return np.array([space.dofmap.cell_dofs(c)[0] for c in range(count)], dtype=np.int32)
