@@ -62,6 +62,13 @@ def main() -> None:
                  ("warm", {"thickness": LENGTH / 1e5, **secant, "cells_along": 150, "turns": 2.4, "steps": 120}),
                  ("warm", {"thickness": LENGTH / 1e5, **secant, "cells_along": 50, "turns": 2.4, "steps": 120}),
                  ("warm", {"thickness": LENGTH / 1e5, "degree": 4, "cells_along": 50, "predictor": "secant"}),
+                 # the first prototype's narrow strip (w² / (R h) = 0.1), from the previous state
+                 ("warm", {"thickness": LENGTH / 1e4, "degree": 2, "cells_along": 200, "predictor": "previous",
+                           "width": 0.018}),
+                 ("warm", {"thickness": LENGTH / 1e4, "degree": 3, "cells_along": 100, "predictor": "previous",
+                           "width": 0.018}),
+                 # outside the window, in smaller steps: converged by the residual test, and wrong
+                 ("warm", {"thickness": LENGTH / 1e5, **secant, "steps": 160}),
                  ("warm", {"film": "splay", "thickness": LENGTH / 1e4, **secant}),
                  ("warm", {"film": "splay", "thickness": LENGTH / 1e5, **secant, "cells_along": 50})]
     ranks = default_ranks()

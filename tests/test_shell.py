@@ -12,12 +12,17 @@ import sys
 from pathlib import Path
 
 import dolfinx.fem
+import dolfinx.mesh
 import numpy as np
 import pytest
 from mpi4py import MPI
 
 from lcfilm.fem.kinematics import rotation_matrix
+from lcfilm.fem.shell import StackFields
+from lcfilm.plan.laminate import stack_stiffness
+from lcfilm.post.metrics import PointEvaluator
 from lcfilm.validation.shell_strip import StripCase, StripShell, bilayer, roll, strip_mesh
+from lcfilm.validation.suite import bilayer_scene
 
 try:
     from conftest import mpirun
@@ -26,35 +31,55 @@ except ImportError:  # run as a script under mpirun
 
 
 def test_the_shell_energy_is_that_of_the_laminate_and_blind_to_rigid_rotation():
-    """The flat film has zero energy at any temperature (the constant ½∫ε*·Qε* is left out); a bent state's
-    energy does not change when the whole deformed film is rotated (the strains are exact for any
-    rotation), and does change when it is bent more."""
+    """A uniformly bent and stretched strip has the laminate's energy W(ε, b) times its area; the energy does
+    not change when the whole deformed film is rotated (the strains are exact for any rotation)."""
     scene = bilayer(2e-3, 5.0)
+    length, width = 20.0, 0.05
     # Unclamped: a clamp holds its edge's slope flat, which no rotation of the film keeps.
-    shell = StripShell(scene, strip_mesh(20.0, 0.05, 8), degree=3, clamp=False)
+    shell = StripShell(scene, strip_mesh(length, width, 40), degree=3, clamp=False)
     shell.fields.set_temperature(scene.temperature.end)
     energy = dolfinx.fem.form(shell.forms.energy)
 
     def value() -> float:
         return shell.mesh.comm.allreduce(dolfinx.fem.assemble_scalar(energy), op=MPI.SUM)
 
-    assert value() == pytest.approx(0.0, abs=1e-30)
-    bend = 0.3  # rad per mm: a third of a turn over the strip
+    bend, stretch = 0.3, 1.001  # rad per mm (a third of a turn over the strip), and across it
     rotation = rotation_matrix([1.0, 2.0, 0.5], 1.1)
 
-    def rolled(x, curvature=bend, turn=None):  # the displacement of a rolled (and turned) strip
-        position = np.vstack([np.sin(curvature * x[0]) / curvature, 1.001 * x[1],
-                              (1 - np.cos(curvature * x[0])) / curvature])
+    def rolled(x, turn=None):  # the displacement of a rolled (and turned) strip
+        position = np.vstack([np.sin(bend * x[0]) / bend, stretch * x[1], (1 - np.cos(bend * x[0])) / bend])
         return (np.eye(3) if turn is None else turn) @ position - np.vstack([x[0], x[1], np.zeros_like(x[0])])
 
     shell.u.interpolate(rolled)
     bent = value()
+    A, B, D, N_star, M_star = (q[0] for q in stack_stiffness(scene, np.zeros((1, 2)), scene.temperature.end))
+    e, b = np.array([0.0, 0.5 * (stretch**2 - 1.0), 0.0]), np.array([bend, 0.0, 0.0])
+    density = 0.5 * e @ A @ e - e @ B @ b + 0.5 * b @ D @ b - e @ N_star + b @ M_star
+    assert bent == pytest.approx(density * length * width, rel=1e-3)
     shell.u.interpolate(lambda x: rolled(x, turn=rotation))
-    rotated = value()
-    shell.u.interpolate(lambda x: rolled(x, curvature=1.2 * bend))
-    assert bent > 0
-    assert rotated == pytest.approx(bent, rel=1e-9)
-    assert abs(value() - bent) > 1e-3 * bent
+    assert value() == pytest.approx(bent, rel=1e-9)
+
+
+def test_the_stack_fields_hold_each_cell_s_own_stack():
+    """On a tapered strip every cell's DG0 stiffness, found by point evaluation at its midpoint, is laminate
+    theory's at that midpoint: no cell gets another's (serial here, and on 2 ranks below)."""
+    assert stack_fields_error() < 1e-12
+
+
+def stack_fields_error(comm=MPI.COMM_WORLD) -> float:
+    """Largest relative difference between StackFields' A, B, D at every cell's midpoint and
+    stack_stiffness there, on the validation suite's bilayer tapered 50 → 20 µm along 20 mm."""
+    scene = bilayer_scene("tapered", modulus_ratio=2.0, delta_T=30.0)
+    mesh = strip_mesh(20.0, 1.0, 20, comm)
+    fields = StackFields(scene, mesh)
+    fields.set_temperature(scene.temperature.end)
+    owned = mesh.topology.index_map(mesh.topology.dim).size_local
+    midpoints = dolfinx.mesh.compute_midpoints(mesh, mesh.topology.dim, np.arange(owned, dtype=np.int32))
+    points = np.vstack(comm.allgather(midpoints))
+    expected = stack_stiffness(scene, points[:, :2], scene.temperature.end)[:3]
+    evaluate = PointEvaluator(mesh, points)
+    return max(float(np.abs(evaluate(fields.functions[name]).reshape(-1, 3, 3) - value).max() / np.abs(value).max())
+               for name, value in zip(("A", "B", "D"), expected))
 
 
 # L/h = 10⁵, fifty times the solid models' limit, on 0.5 mm cells: the shell resolves a film while
@@ -81,9 +106,11 @@ def test_the_shell_rolls_a_bilayer_of_slenderness_1e4_to_timoshenko(rolled):
 
 
 def test_the_shell_rolls_a_bilayer_of_slenderness_1e5_to_timoshenko(rolled_slender):
-    """Within 2 % at L/h = 10⁵ (the issue's target); measured −0.02 %."""
+    """Within 2 % at L/h = 10⁵ (the issue's target) and 0.2 % of laminate theory; measured −0.02 %."""
     assert rolled_slender["slenderness"] == pytest.approx(1e5)
+    assert "diverged_at_turns" not in rolled_slender, "Newton diverged"
     assert rolled_slender["turns"] == pytest.approx(0.8, rel=0.02)
+    assert rolled_slender["curvature"] == pytest.approx(rolled_slender["laminate"], rel=2e-3)
     assert rolled_slender["curvature"] == pytest.approx(rolled_slender["analytical"], rel=2e-2)
 
 
@@ -96,6 +123,7 @@ def test_the_shell_rolls_a_splay_of_slenderness_1e4_to_laminate_theory():
     assert result["curvature"] == pytest.approx(result["laminate"], rel=2e-3)
 
 
+@pytest.mark.mpi
 def test_the_shell_rolls_the_same_on_two_ranks(rolled_slender, tmp_path):
     out = tmp_path / "roll.json"
     # Python's own copy of the environment: the one MPI's initialisation here has added to would make the
@@ -104,6 +132,8 @@ def test_the_shell_rolls_the_same_on_two_ranks(rolled_slender, tmp_path):
                           timeout=900, env=dict(os.environ))
     assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
     parallel = json.loads(out.read_text())
+    assert parallel["stack_error"] < 1e-12  # each cell's own stack, ghosts included
+    assert "diverged_at_turns" not in parallel, "Newton diverged on 2 ranks"
     # Round-off differs with the partition, and at this slenderness the tangent amplifies it (condition
     # ~1e14): measured 5e-7 apart on Debian 13, against a discretisation error of 2e-4.
     assert parallel["curvature"] == pytest.approx(rolled_slender["curvature"], rel=1e-5)
@@ -111,6 +141,6 @@ def test_the_shell_rolls_the_same_on_two_ranks(rolled_slender, tmp_path):
 
 
 if __name__ == "__main__":  # under mpirun: the slender roll, written by rank 0
-    result = roll(SLENDER)
+    result = {**roll(SLENDER), "stack_error": stack_fields_error()}
     if MPI.COMM_WORLD.rank == 0:
         Path(sys.argv[1]).write_text(json.dumps(result))

@@ -36,21 +36,24 @@ from ufl.algorithms import expand_derivatives
 from .. import _compat
 from ..plan.laminate import stack_stiffness
 
-PENALTY = 10.0  # interior-penalty factor on D / h: measured stable for degrees 2 and 3 (docs/notes/shell.md)
+# Interior-penalty factor on D over (cell area / facet length), i.e. 20 D over the cell's height normal to the
+# facet; resolved degrees 2 and 3 (docs/notes/shell.md). D is about the bottom face: for a homogeneous film 4
+# times its bending stiffness about the mid-plane, so the penalty is that much firmer than the usual one.
+PENALTY = 10.0
 
 
 @dataclass(frozen=True)
 class Stack:
-    """The laminate's stiffness and eigenstrain resultants about the bottom face (UFL: constants or DG0
-    fields): A, B, D 3×3 (Voigt xx, yy, 2xy), N*, M* 3-vectors, and ``bending`` the scale of D the penalty
-    takes (a scalar)."""
+    """The laminate's stiffness and eigenstrain resultants about the bottom face, as UFL operands (constants or
+    DG0 fields): A, B, D 3×3 (Voigt xx, yy, 2xy), N*, M* 3-vectors, and ``bending`` the scale of D the
+    penalty takes (a scalar)."""
 
-    A: object
-    B: object
-    D: object
-    N_star: object
-    M_star: object
-    bending: object
+    A: ufl.core.expr.Expr
+    B: ufl.core.expr.Expr
+    D: ufl.core.expr.Expr
+    N_star: ufl.core.expr.Expr
+    M_star: ufl.core.expr.Expr
+    bending: ufl.core.expr.Expr
 
 
 def voigt(t):
@@ -121,18 +124,22 @@ def slope_jump(F, normal):
 
 @dataclass
 class ShellForms:
+    """The shell's energy functional and its residual and (mixed-Newton) Jacobian."""
+
     energy: ufl.Form
     residual: ufl.Form
     jacobian: ufl.Form
 
 
-def shell_forms(stack: Stack, mesh, u, u_base, v, du, quadrature_degree: int, clamped=None,
-                placeholders=None) -> ShellForms:
-    """The shell's energy, residual and mixed-Newton Jacobian.
+def shell_forms(stack: Stack, mesh, u, u_base, v, du, quadrature_degree: int, clamped: ufl.Measure | None = None,
+                placeholders: tuple | None = None) -> ShellForms:
+    """The shell's energy, residual and Jacobian (u, u_base: Functions; v, du: test and trial functions).
 
     ``clamped``: a ds measure over the clamped edges (their slope held flat, n = e_z), or None.
     ``placeholders``: two 3-vector Functions (any space) standing for the resultants while the geometric
-    stiffness is derived; they are replaced by the mixed stress's correction and never assembled."""
+    stiffness is derived; they are replaced by the mixed stress's correction and never assembled. Without
+    them the Jacobian is the consistent one. The mixed stress enters the cells' integrals; the facets' penalty
+    terms keep their consistent Jacobian."""
     X = ufl.SpatialCoordinate(mesh)
     metadata = {"quadrature_degree": quadrature_degree}
     dx = ufl.Measure("dx", domain=mesh, metadata=metadata)
@@ -141,7 +148,7 @@ def shell_forms(stack: Stack, mesh, u, u_base, v, du, quadrature_degree: int, cl
     N, M = resultants(stack, e, b)
     F = tangents(X, u)
     normal = ufl.FacetNormal(mesh)
-    # The penalty scales with D over the cell's height normal to the facet (area / facet length): on a
+    # The penalty scales with D over (area / facet length), half the cell's height normal to the facet: on a
     # stretched cell the cell diameter would under-penalise its long facets.
     height = ufl.CellVolume(mesh) / ufl.FacetArea(mesh)
     jump = slope_jump(F, normal)
@@ -183,9 +190,9 @@ class StackFields:
         self.functions.update({name: dolfinx.fem.Function(vectors, name=f"stack_{name}")
                                for name in ("N_star", "M_star")})
         self.functions["bending"] = dolfinx.fem.Function(scalars, name="stack_bending")
-        spaces = {"A": matrices, "B": matrices, "D": matrices, "N_star": vectors, "M_star": vectors,
-                  "bending": scalars}
-        self._dofs = {name: _cell_blocks(space, count) for name, space in spaces.items()}
+        blocks = [_cell_blocks(space, count) for space in (matrices, vectors, scalars)]
+        self._dofs = {"A": blocks[0], "B": blocks[0], "D": blocks[0], "N_star": blocks[1], "M_star": blocks[1],
+                      "bending": blocks[2]}
         self.stack = Stack(**self.functions)
         self.temperature = None
 
@@ -196,7 +203,7 @@ class StackFields:
         for name, per_cell in values.items():
             function = self.functions[name]
             dofs = self._dofs[name]
-            width = int(np.prod(function.ufl_shape)) if function.ufl_shape else 1
+            width = int(np.prod(function.ufl_shape))
             function.x.array.reshape(-1, width)[dofs] = per_cell.reshape(len(dofs), width)
             function.x.scatter_forward()
         self.temperature = float(temperature)

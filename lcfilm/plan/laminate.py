@@ -106,10 +106,12 @@ def uniform_through_thickness(scene: Scene) -> bool:
             or (d.profile == "twist" and d.angle_bottom == d.angle_top))
 
 
-def stack_stiffness(scene: Scene, xy: np.ndarray, temperature: float) -> tuple[np.ndarray, ...]:
-    """A, B, D (p, 3, 3) and N*, M* (p, 3) about the bottom face (z from 0 to h) at in-plane points ``xy``."""
+def stack_stiffness(scene: Scene, xy: np.ndarray, temperature: float, h: np.ndarray | None = None
+                    ) -> tuple[np.ndarray, ...]:
+    """A, B, D (p, 3, 3) and N*, M* (p, 3) about the bottom face (z from 0 to h) at in-plane points ``xy``
+    (``h``: the thickness there, when the caller has it)."""
     xy = np.asarray(xy, dtype=float)
-    h = scene.geometry.thickness.evaluate(xy[:, 0], xy[:, 1])
+    h = scene.geometry.thickness.evaluate(xy[:, 0], xy[:, 1]) if h is None else h
     gamma = in_plane_angle(scene.director.in_plane, xy[:, 0], xy[:, 1])
     edges, plies, tilt, twist = _profile(scene, h)
     p = len(xy)
@@ -137,7 +139,7 @@ def stack_response(scene: Scene, xy: np.ndarray, temperature: float) -> StackRes
     """Laminate theory at in-plane points ``xy`` (p, 2) at one uniform temperature."""
     xy = np.asarray(xy, dtype=float)
     h = scene.geometry.thickness.evaluate(xy[:, 0], xy[:, 1])
-    A, B, D, N_star, M_star = stack_stiffness(scene, xy, temperature)
+    A, B, D, N_star, M_star = stack_stiffness(scene, xy, temperature, h)
     system = np.block([[A, B], [B, D]])
     solution = np.linalg.solve(system, np.concatenate([N_star, M_star], axis=1)[:, :, None])[:, :, 0]
     eps0, kappa = solution[:, :3], solution[:, 3:]

@@ -4,9 +4,8 @@ drives the forms itself).
 
 Both films are isotropic in stiffness, with one Poisson ratio and the same eigenstrain across the strip at
 every height, so their natural curvature across the strip is zero and the beam formulas are exact for a strip
-of any width: the shell's answer must not depend on it. Cells stretched
-across a narrow strip make the tangent's condition worse (docs/notes/shell.md), so the strip is by default
-one square cell wide.
+of any width: the shell's answer must not depend on it. The strip is by default one square cell wide, as
+docs/notes/shell.md measured it.
 
 A Newton loop in temperature steps with the mixed-Newton Jacobian of ``fem.shell`` and a choice of predictor:
 the previous state, or the secant 2 u_k − u_{k−1} (a constant increment of curvature is nearly one of
@@ -107,6 +106,25 @@ class StripShell:
         _compat.set_bc(self.b, self.bcs, _compat.petsc_vec(self.u), -1.0)
         return self.b.norm()
 
+    def _newton(self, first: float, correction: PETSc.Vec, max_iterations: int) -> bool:
+        """Newton from the current state; whether the residual fell to 1e-6 of ``first``."""
+        u, base = _compat.petsc_vec(self.u), _compat.petsc_vec(self.u_base)
+        for _ in range(max_iterations):
+            self.A.zeroEntries()
+            dolfinx.fem.petsc.assemble_matrix(self.A, self.jacobian, bcs=self.bcs)
+            self.A.assemble()
+            u.copy(base)  # the next Jacobian's mixed stress: this iterate's linearised strains
+            self.u_base.x.scatter_forward()
+            self.ksp.solve(self.b, correction)
+            u.axpy(-1.0, correction)
+            self.u.x.scatter_forward()
+            self.newton_iterations += 1
+            # The residual alone decides: a test on the updates' size also passed wrong shapes past the
+            # shell's window, where even the residual's can (docs/notes/shell.md): that window is the guard.
+            if self._residual_norm() < 1e-6 * first:
+                return True
+        return False
+
     def heat(self, temperatures, predictor: str = "secant", on_step=None, max_iterations: int = 30) -> None:
         """Newton at each temperature in turn; ``on_step()`` after each."""
         u, base = _compat.petsc_vec(self.u), _compat.petsc_vec(self.u_base)
@@ -123,22 +141,7 @@ class StripShell:
             u.copy(base)
             self.u_base.x.scatter_forward()
             first = self._residual_norm()
-            for _ in range(max_iterations):
-                self.A.zeroEntries()
-                dolfinx.fem.petsc.assemble_matrix(self.A, self.jacobian, bcs=self.bcs)
-                self.A.assemble()
-                u.copy(base)  # the next Jacobian's mixed stress: this iterate's linearised strains
-                self.u_base.x.scatter_forward()
-                self.ksp.solve(self.b, correction)
-                u.axpy(-1.0, correction)
-                self.u.x.scatter_forward()
-                self.newton_iterations += 1
-                norm = self._residual_norm()
-                # The residual alone decides: past the shell's slenderness limit the updates stall at the
-                # linear solve's round-off, and a test on their size would pass a wrong shape as converged.
-                if norm < 1e-6 * first:
-                    break
-            else:
+            if first > 0 and not self._newton(first, correction, max_iterations):
                 converged.copy(u)
                 self.u.x.scatter_forward()
                 raise ShellDiverged(f"Newton did not converge at T = {T:.6g} (step {k + 1})")
@@ -172,9 +175,8 @@ def bilayer(thickness: float, delta_T: float):
 
 def film_scene(case: StripCase, delta_T: float):
     if case.film == "splay":
-        return replace(splay_scene("shell splay", case.thickness, delta_T),
-                       geometry=replace(splay_scene().geometry, length=case.length,
-                                        thickness=Thickness(kind="uniform", value=case.thickness)))
+        scene = splay_scene("shell splay", case.thickness, delta_T)
+        return replace(scene, geometry=replace(scene.geometry, length=case.length))
     return bilayer(case.thickness, delta_T)
 
 
