@@ -52,10 +52,10 @@ class MaterialFields:
         Q = _compat.scalar_space(mesh, "DG", 0)
         T = _compat.tensor_space(mesh, "DG", 0, (3, 3))
         self.space = Q
-        self.cell_dofs = _dg0_cell_dofs(Q, cells.count)
+        self.cell_dofs = dg0_cell_dofs(Q, cells.count)
         self.N = dolfinx.fem.Function(T, name="director_tensor")
         nn = np.einsum("ci,cj->cij", cells.directors, cells.directors).reshape(cells.count, 9)
-        self.N.x.array.reshape(-1, 9)[_dg0_cell_dofs(T, cells.count)] = nn
+        self.N.x.array.reshape(-1, 9)[dg0_cell_dofs(T, cells.count)] = nn
         self.N.x.scatter_forward()
         names = MATERIAL_FIELDS + STRESS_EIGENSTRAIN + RATES
         self.functions = {name: dolfinx.fem.Function(Q, name=name) for name in names}
@@ -118,6 +118,6 @@ class MaterialFields:
         self.fill(self.values(T)[:, -2:], STRESS_EIGENSTRAIN)
 
 
-def _dg0_cell_dofs(V, num_cells: int) -> np.ndarray:
+def dg0_cell_dofs(V, num_cells: int) -> np.ndarray:
     """DG0 dof (block) index of every local cell."""
     return np.array([V.dofmap.cell_dofs(c)[0] for c in range(num_cells)], dtype=np.int32)

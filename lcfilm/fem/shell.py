@@ -35,6 +35,7 @@ from ufl.algorithms import expand_derivatives
 
 from .. import _compat
 from ..plan.laminate import stack_stiffness
+from .fields import dg0_cell_dofs
 
 # Interior-penalty factor on D over (cell area / facet length), i.e. 20 D over the cell's height normal to the
 # facet; resolved degrees 2 and 3 (docs/notes/shell.md). D is about the bottom face: for a homogeneous film 4
@@ -190,7 +191,7 @@ class StackFields:
         self.functions.update({name: dolfinx.fem.Function(vectors, name=f"stack_{name}")
                                for name in ("N_star", "M_star")})
         self.functions["bending"] = dolfinx.fem.Function(scalars, name="stack_bending")
-        blocks = [_cell_blocks(space, count) for space in (matrices, vectors, scalars)]
+        blocks = [dg0_cell_dofs(space, count) for space in (matrices, vectors, scalars)]
         self._dofs = {"A": blocks[0], "B": blocks[0], "D": blocks[0], "N_star": blocks[1], "M_star": blocks[1],
                       "bending": blocks[2]}
         self.stack = Stack(**self.functions)
@@ -208,7 +209,3 @@ class StackFields:
             function.x.scatter_forward()
         self.temperature = float(temperature)
 
-
-def _cell_blocks(space, count: int) -> np.ndarray:
-    """The DG0 block index of each local cell."""
-    return np.array([space.dofmap.cell_dofs(c)[0] for c in range(count)], dtype=np.int32)

@@ -156,16 +156,22 @@ def strip_mesh(length: float, width: float, cells_along: int, comm=MPI.COMM_WORL
                                          diagonal=dolfinx.mesh.DiagonalType.crossed)
 
 
-def centreline_curvature(shell: StripShell, length: float) -> tuple[float, float]:
-    """Curvature per reference length over 30–80 % of the strip (the fitted slope of the tangent angle), and
-    the turns of the whole strip."""
-    x = np.linspace(0.0, length, 401)
-    points = np.column_stack([x, np.zeros_like(x), np.zeros_like(x)])
-    position = points + PointEvaluator(shell.mesh, points)(shell.u)
-    angle = np.unwrap(np.arctan2(np.diff(position[:, 2]), np.diff(position[:, 0])))
-    s = 0.5 * (x[1:] + x[:-1])
-    window = (s > 0.3 * length) & (s < 0.8 * length)
-    return float(np.polyfit(s[window], angle[window], 1)[0]), float(angle[-1] / (2 * math.pi))
+class StripCentreline:
+    """The strip's centreline y = 0 at 401 points (their cells found once): curvature per reference length
+    over 30–80 % of the strip (the fitted slope of the tangent angle), and the turns of the whole strip."""
+
+    def __init__(self, mesh, length: float):
+        self.x = np.linspace(0.0, length, 401)
+        self.points = np.column_stack([self.x, np.zeros_like(self.x), np.zeros_like(self.x)])
+        self.evaluate = PointEvaluator(mesh, self.points)
+        s = 0.5 * (self.x[1:] + self.x[:-1])
+        self.s, self.window = s, (s > 0.3 * length) & (s < 0.8 * length)
+
+    def __call__(self, u) -> tuple[float, float]:
+        position = self.points + self.evaluate(u)
+        angle = np.unwrap(np.arctan2(np.diff(position[:, 2]), np.diff(position[:, 0])))
+        curvature = np.polyfit(self.s[self.window], angle[self.window], 1)[0]
+        return float(curvature), float(angle[-1] / (2 * math.pi))
 
 
 def bilayer(thickness: float, delta_T: float):
@@ -204,16 +210,17 @@ def roll(case: StripCase | None = None, comm=MPI.COMM_WORLD) -> dict:
            "cells": case.cells_along, "width": width, "predictor": case.predictor, "steps": case.steps,
            "dofs": shell.num_dofs(), "compile_s": shell.compile_s, "laminate": expected,
            "analytical": analytical_curvature(case, scene)}
+    centreline = StripCentreline(shell.mesh, case.length)
     reached = [0.0]
 
     def record():
-        reached.append(centreline_curvature(shell, case.length)[1])
+        reached.append(centreline(shell.u)[1])
 
     tick = time.perf_counter()
     try:
         shell.heat(np.linspace(scene.temperature.start, scene.temperature.end, case.steps + 1)[1:],
                    predictor=case.predictor, on_step=record)
-        row["curvature"], row["turns"] = centreline_curvature(shell, case.length)
+        row["curvature"], row["turns"] = centreline(shell.u)
     except ShellDiverged:
         row["diverged_at_turns"] = reached[-1]
     row["solve_s"] = time.perf_counter() - tick
