@@ -86,9 +86,11 @@ def set_bc(b, bcs, x0, scale: float) -> None:
         dolfinx.fem.petsc.set_bc(b, bcs, x0, scale)
 
 
-def create_mesh(comm, cells, x, cell: str):
+def create_mesh(comm, cells, x, cell: str, facet_ghosts: bool = False):
     """Distributed mesh of degree-1 ``cell``s (dolfinx vertex ordering) from rank-0 arrays; the geometric
-    dimension is the number of columns of ``x`` (3, or 2 for the section's quadrilaterals)."""
+    dimension is the number of columns of ``x`` (3, or 2 for the section's quadrilaterals). ``facet_ghosts``:
+    the cells across each partition facet ghosted, which interior-facet integrals need (the shell's penalty);
+    dolfinx 0.5 does so by default, 0.9 not."""
     import dolfinx.mesh
 
     gdim = x.shape[1]
@@ -96,8 +98,13 @@ def create_mesh(comm, cells, x, cell: str):
         import basix.ufl
 
         domain = ufl.Mesh(basix.ufl.element("Lagrange", cell, 1, shape=(gdim,)))
-    else:
-        domain = ufl.Mesh(ufl.VectorElement("Lagrange", ufl.Cell(cell, geometric_dimension=gdim), 1))
+        if facet_ghosts:
+            partitioner = dolfinx.mesh.create_cell_partitioner(dolfinx.mesh.GhostMode.shared_facet)
+            return dolfinx.mesh.create_mesh(comm, cells, x, domain, partitioner=partitioner)
+        return dolfinx.mesh.create_mesh(comm, cells, x, domain)
+    domain = ufl.Mesh(ufl.VectorElement("Lagrange", ufl.Cell(cell, geometric_dimension=gdim), 1))
+    if facet_ghosts:
+        return dolfinx.mesh.create_mesh(comm, cells, x, domain, ghost_mode=dolfinx.mesh.GhostMode.shared_facet)
     return dolfinx.mesh.create_mesh(comm, cells, x, domain)
 
 

@@ -97,17 +97,19 @@ def splay_strip(length: float, thickness: Thickness, delta_T: float) -> Scene:
                  temperature=Temperature(start=20.0, end=20.0 + delta_T), solver=Solver())
 
 
-def test_slender_film_converges_or_is_refused():
-    """L/h = 2000 (2 µm, 4 mm) solves to the splay formula; L/h = 10⁴ (the issue's 2 µm × 20 mm) is refused
-    before meshing, with the reason, instead of cutting back for minutes or converging wrong."""
+def test_slender_film_converges_on_the_solid_models_up_to_their_limit():
+    """L/h = 2000 (2 µm, 4 mm) solves to the splay formula on the section; L/h = 10⁴ (the issue's 2 µm × 20 mm)
+    is refused by a solid model before meshing, with the reason, instead of cutting back for minutes or
+    converging wrong (auto gives it to the shell: test_shell_scene)."""
     scene = splay_strip(4.0, Thickness(kind="uniform", value=0.002), 1.0)
     result = solve(scene)
     assert result.completed
     par, perp = scene.material.strains(21.0)
     expected = float(splay_curvature(par - perp, 0.002)) * 4.0 / (2 * np.pi)
     assert result.final["turns"] == pytest.approx(expected, rel=0.015)  # 8 DG0 cells: −0.65 % staircase
+    slender = splay_strip(20.0, Thickness(kind="uniform", value=0.002), 1.0)
     with pytest.raises(SceneError, match="too slender"):
-        solve(splay_strip(20.0, Thickness(kind="uniform", value=0.002), 1.0))
+        solve(replace(slender, model=replace(slender.model, kind="section")))
     assert SLENDERNESS_LIMIT == 2000.0
 
 

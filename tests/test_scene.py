@@ -187,10 +187,12 @@ def test_a_polygon_s_default_centerline_spans_the_film_at_mid_height(vertices, l
     assert np.allclose([start, end], line, rtol=0, atol=1e-12)
 
 
-def test_a_shell_model_is_refused_with_where_it_stands():
-    """The shell's forms exist (lcfilm.fem.shell) but no scene runs on them yet: say so, not 'unknown'."""
+def test_a_shell_model_refuses_the_solid_models_mesh_keys():
+    """The shell meshes the outline alone, with triangles: keys for cells through the thickness, their shape or
+    the section's state across the width mean nothing to it, and are refused by name rather than ignored."""
     from lcfilm.scene import Model
 
-    with pytest.raises(SceneError, match="model.kind") as info:
-        Model(kind="shell")
-    assert "not a scene's model yet" in str(info.value) and "docs/notes/shell.md" in str(info.value)
+    assert Model(kind="shell").kind == "shell"
+    for key, value in (("cells_through_thickness", 4), ("cell", "tetrahedron"), ("across", "plane-strain")):
+        with pytest.raises(SceneError, match=f"model.{key}"):
+            Model(kind="shell", **{key: value})

@@ -52,9 +52,10 @@ def test_the_shell_energy_is_that_of_the_laminate_and_blind_to_rigid_rotation():
 
     shell.u.interpolate(rolled)
     bent = value()
-    A, B, D, N_star, M_star = (q[0] for q in stack_stiffness(scene, np.zeros((1, 2)), scene.temperature.end))
+    A, B, D, N_star, M_star, W_star = (q[0] for q in stack_stiffness(scene, np.zeros((1, 2)), scene.temperature.end,
+                                                                      with_energy=True))
     e, b = np.array([0.0, 0.5 * (stretch**2 - 1.0), 0.0]), np.array([bend, 0.0, 0.0])
-    density = 0.5 * e @ A @ e - e @ B @ b + 0.5 * b @ D @ b - e @ N_star + b @ M_star
+    density = 0.5 * e @ A @ e - e @ B @ b + 0.5 * b @ D @ b - e @ N_star + b @ M_star + W_star
     assert bent == pytest.approx(density * length * width, rel=1e-3)
     shell.u.interpolate(lambda x: rolled(x, turn=rotation))
     assert value() == pytest.approx(bent, rel=1e-9)

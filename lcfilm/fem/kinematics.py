@@ -21,8 +21,17 @@ import ufl
 Constraints = list[tuple[np.ndarray, tuple[int, ...]]]
 
 
+class PointDisplacements:
+    """How a model's displacement reads at reference points: its values there (``fem.shell`` adds the
+    fibre's turn at each point's height)."""
+
+    def displaced(self, evaluator, u, reference: np.ndarray) -> np.ndarray:
+        """The displacement (n, 3) of the reference points (n, 3) that ``evaluator`` holds."""
+        return self.displacements(evaluator(u))
+
+
 @dataclass(frozen=True)
-class Solid:
+class Solid(PointDisplacements):
     """The 3D film: mesh coordinates (X, Y, Z), displacement (u_x, u_y, u_z). ``mirror``: the half model,
     y ≥ 0 of a film mirror-symmetric about y = 0, whose mirror plane holds u_y = 0."""
 
@@ -65,7 +74,7 @@ class Solid:
 
 
 @dataclass(frozen=True)
-class Section:
+class Section(PointDisplacements):
     """The film's x–z section: mesh coordinates (X, Z), displacement (u_x, u_z); u_y = 0 at y = 0.
 
     ``across``: the strain across the width, "plane stress" (a narrow strip: S_yy = 0 fixes it) or "plane
@@ -190,6 +199,13 @@ def lamina_curvatures(kin, u):
     b = [[-0.5 * (ufl.dot(dn[:, alpha], a[beta]) + ufl.dot(dn[:, beta], a[alpha])) for beta in range(2)]
          for alpha in range(2)]
     g = [[ufl.dot(a[alpha], a[beta]) for beta in range(2)] for alpha in range(2)]
+    return principal_curvatures(g, b)
+
+
+def principal_curvatures(g, b):
+    """(κ, H, K) of a surface with metric g and second fundamental form b (2×2, nested lists or UFL): the
+    mean curvature H = ½ tr g⁻¹b, the Gaussian K = det b / det g, and κ = H ± √(H² − K), the principal
+    curvature of larger magnitude."""
     det_g = g[0][0] * g[1][1] - g[0][1] * g[1][0]
     mean = 0.5 * (g[1][1] * b[0][0] - 2.0 * g[0][1] * b[0][1] + g[0][0] * b[1][1]) / det_g
     gauss = (b[0][0] * b[1][1] - b[0][1] * b[1][0]) / det_g

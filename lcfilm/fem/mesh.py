@@ -47,14 +47,18 @@ class MeshSpec:
     model: str = "3d"
 
     def __post_init__(self):
-        if self.model not in ("3d", "half", "section"):
-            raise ValueError(f"model.kind: expected '3d', 'half' or 'section', got {self.model!r}")
+        if self.model not in ("3d", "half", "section", "shell"):
+            raise ValueError(f"model.kind: expected '3d', 'half', 'section' or 'shell', got {self.model!r}")
         if self.model == "section" and self.geometry.shape not in ("rectangle", "polygon"):
             raise ValueError("model.kind = 'section': expected a rectangle or a polygon")
         if self.size_across is not None and self.size_across <= 0:
             raise ValueError(f"model.size_across: expected a positive cell size, got {self.size_across}")
         if self.size <= 0:
             raise ValueError(f"model.size: expected a positive in-plane cell size, got {self.size}")
+        if self.model == "shell":  # the outline's triangles alone: the plies are in the shell's integrals
+            if self.cell != "triangle":
+                raise ValueError(f"model.kind = 'shell': expected triangles, got {self.cell!r}")
+            return
         if len(self.cells_per_ply) != len(self.ply_fractions):
             raise ValueError("cells_per_ply: expected one count per ply")
         if any(n < 1 for n in self.cells_per_ply):
@@ -121,10 +125,10 @@ def _add_outline(gmsh, geometry: Geometry, half: bool = False) -> int:
 
 
 def _mesh_planar(gmsh, geometry: Geometry, surface: int, size: float, size_across: float, quads: bool,
-                 width: float) -> None:
+                 width: float, structured: bool = False) -> None:
     """Settings for the 2D mesh: structured quads on rectangles (``width`` across: the half's is half),
-    all-quad elsewhere."""
-    if geometry.shape == "rectangle" and quads:
+    all-quad elsewhere; triangles, structured on a rectangle with ``structured`` (the shell's strips)."""
+    if geometry.shape == "rectangle" and (quads or structured):
         nx = max(1, math.ceil(geometry.length / size - 1e-9))
         ny = max(1, math.ceil(width / size_across - 1e-9))
         for _, curve in gmsh.model.getBoundary([(2, surface)], oriented=False):
@@ -132,7 +136,8 @@ def _mesh_planar(gmsh, geometry: Geometry, surface: int, size: float, size_acros
             along_x = (xmax - xmin) > (ymax - ymin)
             gmsh.model.mesh.setTransfiniteCurve(curve, (nx if along_x else ny) + 1)
         gmsh.model.mesh.setTransfiniteSurface(surface)
-        gmsh.model.mesh.setRecombine(2, surface)
+        if quads:
+            gmsh.model.mesh.setRecombine(2, surface)
         return
     if quads:
         # Recombination, then subdivision (quads into four, leftover triangles into three): elements of
@@ -161,7 +166,8 @@ def _planar_mesh(spec: MeshSpec) -> tuple[np.ndarray, np.ndarray]:
         try:
             surface = _add_outline(gmsh, spec.geometry, half=spec.model == "half")
             width = spec.geometry.width / (2 if spec.model == "half" else 1)
-            _mesh_planar(gmsh, spec.geometry, surface, spec.size, spec.size_across or spec.size, quads, width)
+            _mesh_planar(gmsh, spec.geometry, surface, spec.size, spec.size_across or spec.size, quads, width,
+                         structured=spec.model == "shell" and spec.size_across is not None)
             gmsh.model.mesh.generate(2)
         except Exception as error:  # gmsh raises plain Exceptions with its own message
             key = "geometry.vertices" if spec.geometry.shape == "polygon" else "geometry"
@@ -236,28 +242,34 @@ def build_mesh(spec: MeshSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> FilmMesh:
     """Build (or load the cached planar mesh of) the film and map it to the physical thickness."""
     if spec.model == "section":
         return _section_mesh(spec, comm)
-    path = cache_dir() / f"{spec.key()}.npz"
-    def planar() -> tuple[np.ndarray, np.ndarray]:  # rank 0: gmsh, or the cache
-        if path.exists():
-            data = np.load(path)
-            return data["points"], data["cells"]
-        logger.info("meshing %s (size %.3g mm)", spec.geometry.shape, spec.size)
-        points, planar = _planar_mesh(spec)
-        fd, tmp = tempfile.mkstemp(suffix=".npz", dir=path.parent)
-        os.close(fd)
-        np.savez(tmp, points=points, cells=planar)
-        os.replace(tmp, path)
-        return points, planar
-
+    made = on_rank_zero(lambda: _cached_planar(spec), comm)  # a meshing failure reaches every rank
+    if spec.model == "shell":  # the flat bottom face: triangles in (x, y)
+        points, cells = made if comm.rank == 0 else (np.zeros((0, 2)), np.zeros((0, 3), dtype=np.int64))
+        mesh = _compat.create_mesh(comm, cells, points, "triangle", facet_ghosts=True)
+        return FilmMesh(mesh=mesh, ply_tags=None, spec=spec)
     x = np.zeros((0, 3))
     cells = np.zeros((0, 8 if spec.cell == "hexahedron" else 4), dtype=np.int64)
-    made = on_rank_zero(planar, comm)  # a meshing failure reaches every rank
     if comm.rank == 0:
         x, cells = extrude(*made, layer_fractions(spec), spec.cell)
     mesh = _compat.create_mesh(comm, cells, x, spec.cell)
     ply_tags = _ply_tags(mesh, spec, axis=2)
     apply_thickness(mesh, spec, axis=2)
     return FilmMesh(mesh=mesh, ply_tags=ply_tags, spec=spec)
+
+
+def _cached_planar(spec: MeshSpec) -> tuple[np.ndarray, np.ndarray]:
+    """The outline's 2D mesh (rank 0): gmsh's, or the cache's."""
+    path = cache_dir() / f"{spec.key()}.npz"
+    if path.exists():
+        data = np.load(path)
+        return data["points"], data["cells"]
+    logger.info("meshing %s (size %.3g mm)", spec.geometry.shape, spec.size)
+    points, planar = _planar_mesh(spec)
+    fd, tmp = tempfile.mkstemp(suffix=".npz", dir=path.parent)
+    os.close(fd)
+    np.savez(tmp, points=points, cells=planar)
+    os.replace(tmp, path)
+    return points, planar
 
 
 def _section_mesh(spec: MeshSpec, comm: MPI.Comm) -> FilmMesh:

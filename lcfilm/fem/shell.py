@@ -35,7 +35,7 @@ from ufl.algorithms import expand_derivatives
 
 from .. import _compat
 from ..plan.laminate import stack_stiffness
-from .fields import dg0_cell_dofs
+from .kinematics import PointDisplacements, Solid, principal_curvatures
 
 # Interior-penalty factor on D over (cell area / facet length), i.e. 20 D over the cell's height normal to the
 # facet; resolved degrees 2 and 3 (docs/notes/shell.md). D is about the bottom face: for a homogeneous film 4
@@ -46,8 +46,8 @@ PENALTY = 10.0
 @dataclass(frozen=True)
 class Stack:
     """The laminate's stiffness and eigenstrain resultants about the bottom face, as UFL operands (constants or
-    DG0 fields): A, B, D 3×3 (Voigt xx, yy, 2xy), N*, M* 3-vectors, and ``bending`` the scale of D the
-    penalty takes (a scalar)."""
+    fields): A, B, D 3×3 (Voigt xx, yy, 2xy), N*, M* 3-vectors, ``bending`` the scale of D the penalty takes (a
+    scalar), and W* = ½ ∫ ε*ᵀ Q ε* dz (a scalar: the energy's constant, so that it is the stored energy)."""
 
     A: ufl.core.expr.Expr
     B: ufl.core.expr.Expr
@@ -55,6 +55,7 @@ class Stack:
     N_star: ufl.core.expr.Expr
     M_star: ufl.core.expr.Expr
     bending: ufl.core.expr.Expr
+    W_star: ufl.core.expr.Expr
 
 
 def voigt(t):
@@ -112,7 +113,7 @@ def resultants(stack: Stack, e, b):
 def energy_density(stack: Stack, e, b):
     """W(ε, b) per reference area."""
     return (0.5 * ufl.dot(e, stack.A * e) - ufl.dot(e, stack.B * b) + 0.5 * ufl.dot(b, stack.D * b)
-            - ufl.dot(e, stack.N_star) + ufl.dot(b, stack.M_star))
+            - ufl.dot(e, stack.N_star) + ufl.dot(b, stack.M_star) + stack.W_star)
 
 
 def slope_jump(F, normal):
@@ -174,38 +175,133 @@ def shell_forms(stack: Stack, mesh, u, u_base, v, du, quadrature_degree: int, cl
     return ShellForms(energy=energy, residual=residual, jacobian=jacobian)
 
 
-class StackFields:
-    """The scene's stack (``plan.laminate.stack_stiffness``: its plies, director and thickness at each cell's
-    midpoint) as DG0 fields on the shell's 2D mesh, refreshed at a uniform temperature."""
+def surface_curvatures(X, u):
+    """(κ, H, K) of the deformed face (``kinematics.principal_curvatures``; positive towards +z)."""
+    F = tangents(X, u)
+    n = unit_normal(F)
+    G = ufl.grad(F)
+    b = [[ufl.dot(n, G[:, i, j]) for j in range(2)] for i in range(2)]
+    g = [[ufl.dot(F[:, i], F[:, j]) for j in range(2)] for i in range(2)]
+    return principal_curvatures(g, b)
 
-    def __init__(self, scene, mesh):
+
+class FibreField:
+    """The displacement u and the fibre's turn n − e_z of the shell's face, as one 6-component field (DG of the
+    displacement's degree) that point evaluation reads: a point at height z above the face moves by
+    u + z (n − e_z) (the Kirchhoff fibre stays normal and keeps its length: the strain is small)."""
+
+    def __init__(self, u, degree: int):
+        self.u = u
+        mesh = u.function_space.mesh
+        self.field = dolfinx.fem.Function(_compat.vector_space(mesh, "DG", degree, dim=6), name="fibre")
+        n = unit_normal(tangents(ufl.SpatialCoordinate(mesh), u))
+        self.expression = _compat.compile_expression(
+            ufl.as_vector([u[0], u[1], u[2], n[0], n[1], n[2] - 1.0]), self.field.function_space)
+
+    def update(self):
+        _compat.interpolate_expression(self.field, self.expression)
+        return self.field
+
+
+@dataclass(frozen=True)
+class ShellKinematics(PointDisplacements):
+    """The shell's kinematics as the run's observers read it: the 2D mesh is the film's bottom face (mesh
+    coordinates (x, y)), its displacement has 3 components, and a reference point (x, y, z) moves with the
+    fibre through (x, y) (``FibreField``): markers and the centerline at mid-thickness, as in 3D."""
+
+    fibre: FibreField
+    name: str = "shell"
+    gdim: int = 3  # displacement components
+    mirror: bool = False
+
+    def rigid_constraints(self, bottom, along_x, across, in_plane_only: bool):
+        return Solid().rigid_constraints(bottom, along_x, across, in_plane_only)
+
+    def mesh_points(self, points: np.ndarray) -> np.ndarray:
+        p = np.asarray(points, dtype=float)
+        return np.column_stack([p[:, 0], p[:, 1], np.zeros(len(p))])
+
+    def reference_points(self, x: np.ndarray) -> np.ndarray:
+        """Mesh coordinates → points of the bottom face (z = 0)."""
+        x = np.asarray(x, dtype=float)
+        return np.column_stack([x[:, 0], x[:, 1], np.zeros(len(x))])
+
+    def displacements(self, values: np.ndarray) -> np.ndarray:
+        return np.asarray(values, dtype=float)[:, :3]
+
+    def displaced(self, evaluator, u, reference: np.ndarray) -> np.ndarray:
+        if u is not self.fibre.u:  # the fibre is the problem's displacement's: no other can be read through it
+            raise ValueError("the shell's points move with its own displacement field only")
+        values = evaluator(self.fibre.update())
+        return values[:, :3] + reference[:, 2:3] * values[:, 3:]
+
+
+class StackFields:
+    """The scene's stack (``plan.laminate.stack_stiffness``) as fields on the shell's 2D mesh, refreshed at a
+    uniform temperature: the director of each cell's midpoint (a DG0 field, per ply, as in 3D) with the
+    thickness at the nodes of a DG field of ``degree``. A ply's A, D, B, N* and M* go as h, h³, h², h and h²
+    at a fixed director, so degree 3 holds a linear taper exactly; a cell-constant thickness would not (a
+    hundredfold taper's log spiral came out 13 % short on 16 cells)."""
+
+    RATE_STEP = 1e-4  # K: the central difference of the stack's temperature rates (the solid models' step)
+
+    def __init__(self, scene, mesh, degree: int = 3):
         self.scene = scene
         tdim = mesh.topology.dim
         imap = mesh.topology.index_map(tdim)
         count = imap.size_local + imap.num_ghosts
         self.midpoints = dolfinx.mesh.compute_midpoints(mesh, tdim, np.arange(count, dtype=np.int32))[:, :2]
-        matrices = _compat.tensor_space(mesh, "DG", 0, (3, 3))
-        vectors = _compat.vector_space(mesh, "DG", 0, dim=3)
-        scalars = _compat.scalar_space(mesh, "DG", 0)
+        matrices = _compat.tensor_space(mesh, "DG", degree, (3, 3))
+        vectors = _compat.vector_space(mesh, "DG", degree, dim=3)
+        scalars = _compat.scalar_space(mesh, "DG", degree)
         self.functions = {name: dolfinx.fem.Function(matrices, name=f"stack_{name}") for name in ("A", "B", "D")}
         self.functions.update({name: dolfinx.fem.Function(vectors, name=f"stack_{name}")
                                for name in ("N_star", "M_star")})
-        self.functions["bending"] = dolfinx.fem.Function(scalars, name="stack_bending")
-        blocks = [dg0_cell_dofs(space, count) for space in (matrices, vectors, scalars)]
+        self.functions.update({name: dolfinx.fem.Function(scalars, name=f"stack_{name}")
+                               for name in ("bending", "W_star")})
+        # The spaces share one element, each cell's nodes in the same order: each space's (cell, node) dofs.
+        blocks = [np.array([space.dofmap.cell_dofs(c) for c in range(count)], dtype=np.int32).ravel()
+                  for space in (matrices, vectors, scalars)]
         self._dofs = {"A": blocks[0], "B": blocks[0], "D": blocks[0], "N_star": blocks[1], "M_star": blocks[1],
-                      "bending": blocks[2]}
+                      "bending": blocks[2], "W_star": blocks[2]}
+        nodes = scalars.tabulate_dof_coordinates()[blocks[2], :2]
+        # The director is each cell's midpoint's; the thickness each node's.
+        self.director_points = np.repeat(self.midpoints, len(blocks[2]) // max(count, 1), axis=0)
+        self.node_thickness = scene.geometry.thickness.evaluate(nodes[:, 0], nodes[:, 1])
         self.stack = Stack(**self.functions)
+        # Their temperature rates, for ∂R/∂T (arc-length continuation): filled once asked for (``with_rates``).
+        self.rates = {name: dolfinx.fem.Function(f.function_space, name=f"{f.name}_rate")
+                      for name, f in self.functions.items()}
+        self.with_rates = False
         self.temperature = None
 
-    def set_temperature(self, temperature: float) -> None:
-        A, B, D, N_star, M_star = stack_stiffness(self.scene, self.midpoints, float(temperature))
-        values = {"A": A, "B": B, "D": D, "N_star": N_star, "M_star": M_star,
-                  "bending": 0.5 * (D[:, 0, 0] + D[:, 1, 1])}
-        for name, per_cell in values.items():
-            function = self.functions[name]
+    def _values(self, temperature: float) -> dict[str, np.ndarray]:
+        A, B, D, N_star, M_star, W_star = stack_stiffness(self.scene, self.director_points, float(temperature),
+                                                          h=self.node_thickness, with_energy=True)
+        return {"A": A, "B": B, "D": D, "N_star": N_star, "M_star": M_star, "bending": 0.5 * (D[:, 0, 0] + D[:, 1, 1]),
+                "W_star": W_star}
+
+    def _fill(self, functions: dict, values: dict) -> None:
+        for name, per_node in values.items():
+            function = functions[name]
             dofs = self._dofs[name]
             width = int(np.prod(function.ufl_shape))
-            function.x.array.reshape(-1, width)[dofs] = per_cell.reshape(len(dofs), width)
+            function.x.array.reshape(-1, width)[dofs] = per_node.reshape(len(dofs), width)
             function.x.scatter_forward()
+
+    def set_temperature(self, temperature: float) -> None:
+        self._fill(self.functions, self._values(temperature))
+        if self.with_rates:
+            step = self.RATE_STEP
+            above, below = self._values(temperature + step), self._values(temperature - step)
+            self._fill(self.rates, {name: (above[name] - below[name]) / (2 * step) for name in above})
         self.temperature = float(temperature)
+
+    def temperature_derivative(self, residual: ufl.Form) -> ufl.Form:
+        """∂R/∂T at fixed u: the residual's derivative along the stack's temperature rates (filled from now on)."""
+        self.with_rates = True
+        if self.temperature is not None:
+            self.set_temperature(self.temperature)
+        return sum(ufl.derivative(residual, self.functions[name], self.rates[name]) for name in self.functions
+                   if name != "W_star")  # a constant of the energy: not in the residual
 

@@ -28,7 +28,13 @@ def supports(scene: Scene, V, kin) -> list:
 
 def clamped_ends(V, kin, clamp: str):
     """u = 0 on the boundary facets at the film's smallest and/or largest x."""
-    mesh = V.mesh
+    fdim = V.mesh.topology.dim - 1
+    dofs = dolfinx.fem.locate_dofs_topological(V, fdim, clamped_facets(V.mesh, clamp))
+    return dolfinx.fem.dirichletbc(np.zeros(kin.gdim, dtype=PETSc.ScalarType), dofs, V)
+
+
+def clamped_facets(mesh, clamp: str) -> np.ndarray:
+    """The boundary facets at the film's smallest and/or largest x (``supports.clamp``)."""
     comm = mesh.comm
     fdim = mesh.topology.dim - 1
     x = mesh.geometry.x
@@ -44,8 +50,7 @@ def clamped_ends(V, kin, clamp: str):
                              f"(x = {xc:.6g}), only a corner: expected an outline with a straight edge there to "
                              "clamp, or clamp = 'none'")
         facets.append(found)
-    dofs = dolfinx.fem.locate_dofs_topological(V, fdim, np.unique(np.concatenate(facets)))
-    return dolfinx.fem.dirichletbc(np.zeros(kin.gdim, dtype=PETSc.ScalarType), dofs, V)
+    return np.unique(np.concatenate(facets)).astype(np.int32)
 
 
 def symmetry_plane(V) -> list:

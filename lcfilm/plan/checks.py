@@ -24,6 +24,28 @@ SMALL_STRAIN_LIMIT = 0.10
 SLENDERNESS_LIMIT = 2000.0
 
 
+# The shell's tangent has a condition number of about 12 (L/h)² (L/h_e)² (L the span, h_e the cell size), and
+# Newton resolves its bending below (L/h)(L/h_e) = 4e6: every strip so measured rolled right, and erratically
+# not from 5e6 on, one of them "converging" 5 % off (docs/notes/shell.md, benchmarks/shell.py --window).
+SHELL_WINDOW = 4e6
+
+
+def check_shell_window(scene: Scene, size: float) -> None:
+    """Refuse a shell whose cells are too fine for its slenderness: past the window Newton's answer is lost to
+    round-off."""
+    ratio = slenderness(scene, "shell")
+    span = ratio * scene.geometry.thickness.minimum()
+    if ratio * span / size > SHELL_WINDOW:  # size: the smallest the mesh is asked for
+        coarsest = ratio * span / SHELL_WINDOW
+        key = "model.size" if scene.model.size is not None else "model.fidelity"
+        raise SceneError(key, f"the shell's cells ({size:.3g} mm) are too fine for a film this slender (span "
+                         f"{span:.4g} mm, {ratio:.4g} thinnest thicknesses): (span/h)(span/size) = "
+                         f"{ratio * span / size:.3g} is above {SHELL_WINDOW:g}, past which the shell's tangent "
+                         f"loses its bending to round-off (docs/notes/shell.md). Expected a cell size of at "
+                         f"least {coarsest:.3g} mm (model.size, or a coarser model.fidelity), or a shorter "
+                         "piece of the film")
+
+
 def largest_mismatch(scene: Scene) -> tuple[float, float]:
     """(largest |ε∥ − ε⊥| over the plies and the temperature programme, the temperature where it occurs)."""
     temps = np.linspace(*scene.temperature.span, 41)
@@ -49,15 +71,19 @@ def slenderness(scene: Scene, model: str) -> float:
     return span / g.thickness.minimum()
 
 
-def check_model_limits(scene: Scene, model: str) -> None:
-    """Refuse, with the reason, a scene the solid models cannot resolve in double precision."""
+def check_model_limits(scene: Scene, model: str, shell_failed: tuple[str, ...] = ()) -> None:
+    """Refuse, with the reason, a scene the solid models cannot resolve in double precision (``shell_failed``:
+    why the shell does not hold it either, if it does not)."""
     ratio = slenderness(scene, model)
     if ratio > SLENDERNESS_LIMIT:
+        shell = ("model.kind = 'shell' (which 'auto' picks for such a film where the shell holds the scene)"
+                 if not shell_failed else "the shell, once it holds the scene (it does not now: "
+                 + "; ".join(shell_failed) + ")")
         raise SceneError("geometry.thickness", f"the film is too slender for a solid model: its span over its "
                          f"thinnest thickness is {ratio:.4g}, above {SLENDERNESS_LIMIT:g}. The stiffness matrix's "
                          f"condition number grows as (span/thickness)⁴ and its bending is then lost to round-off "
-                         f"(measured: wrong or no convergence from 2500 on). Model a shorter piece of the film "
-                         f"(a strip's curvature is set by its local stack), or a thicker one")
+                         f"(measured: wrong or no convergence from 2500 on). Expected {shell}, a shorter piece of "
+                         f"the film (a strip's curvature is set by its local stack), or a thicker one")
 
 
 def scene_warnings(scene: Scene) -> list[str]:

@@ -30,9 +30,9 @@ import numpy as np
 
 from ..scene import Scene, SceneError
 from ..scene.geometry import without_collinear
-from .checks import check_model_limits
+from .checks import check_model_limits, check_shell_window
 from .laminate import uniform_through_thickness
-from .models import choose
+from .models import choose, shell_eligibility
 from .resolution import curvature_estimate, outline_span
 from .section import section_state, section_strip
 
@@ -66,7 +66,7 @@ class Discretisation:
     cell: str
     fidelity: str
     curvature_estimate: float
-    model: str = "3d"  # 3d | half | section
+    model: str = "3d"  # 3d | half | section | shell
     model_reason: str = ""
     resolution: dict = field(default_factory=dict)  # resolution.CurvatureEstimate.describe()
     section_state: str = ""  # the section's state across the width: "plane stress" | "plane strain" (plan.section)
@@ -89,7 +89,9 @@ def resolve(scene: Scene) -> Discretisation:
     geometry = scene.geometry
     estimate = curvature_estimate(scene)
     choice = choose(scene)
-    check_model_limits(scene, choice.model)
+    if choice.model == "shell":
+        return _shell(scene, level, estimate, choice)
+    check_model_limits(scene, choice.model, shell_eligibility(scene).failed)
     # A section cell costs about a hundredth of a 3D one: the section takes half the bending angle per cell.
     radians_per_cell = level.radians_per_cell / (2.0 if choice.model == "section" else 1.0)
 
@@ -141,6 +143,41 @@ def resolve(scene: Scene) -> Discretisation:
                           resolution=estimate.describe(), section_state=state, section_state_reason=why)
 
 
+# The shell's bending angle per cell at each level (degree 3, C⁰ interior penalty; benchmarks/shell.py).
+SHELL_RADIANS_PER_CELL = {"fast": 0.6, "balanced": 0.3, "accurate": 0.15}
+
+
+def _shell(scene: Scene, level: Level, estimate, choice) -> Discretisation:
+    """The shell's triangles: sized from the level's bending angle per cell at the estimated curvature (at least
+    the level's cells along a strip or across an outline), a strip's few across its width, degree 3; the shell's
+    own round-off window then bounds the size (``checks.check_shell_window``)."""
+    model, geometry = scene.model, scene.geometry
+    radians_per_cell = SHELL_RADIANS_PER_CELL[model.fidelity]
+    strip = geometry.shape == "rectangle" and estimate.case in ("cylindrical", "flat")
+    if strip:
+        size, rate = geometry.length / level.cells_min, estimate.along_x + estimate.metric
+    else:
+        cells = level.cells_outline * (2 if "metric" in estimate.case else 1)
+        size, rate = outline_span(geometry) / cells, max(estimate.along_x, estimate.along_y) + estimate.metric
+    if model.size is None and rate > 0:
+        size = min(size, radians_per_cell / rate)
+    size = model.size or size
+    if geometry.shape == "polygon":
+        check_outline_edges(geometry, size)
+    # A strip bends about y alone: a few cells across its width, as on the solid models (structured triangles).
+    size_across = model.size_across or (min(max(size, geometry.width / level.cells_across_width), geometry.width)
+                                        if strip else None)
+    # gmsh's unstructured triangles go down to half the size asked for (fem.mesh); a strip's are as asked.
+    check_shell_window(scene, min(size, size_across) if size_across else 0.5 * size)
+    degree = model.degree or 3
+    return Discretisation(size=size, size_across=size_across, cells_per_ply=(), degree=degree,
+                          quadrature_degree=model.quadrature_degree or 2 * degree, cell="triangle",
+                          fidelity=model.fidelity, curvature_estimate=estimate.largest, model="shell",
+                          model_reason=choice.reason,
+                          resolution={**estimate.describe(), "through_thickness": "the shell's laminate: each ply "
+                                      "integrated exactly (a continuous profile as 48 plies)"})
+
+
 SHORTEST_EDGE = 1.0 / 200.0  # of the cell size: a polygon's edges gmsh must honour, on a mesh that size
 
 
@@ -157,15 +194,26 @@ def check_outline_edges(geometry, size: float) -> None:
                          f"outline), or a model.size of at most {lengths[k] / SHORTEST_EDGE:.3g} mm")
 
 
+def nx_of(geometry, disc: Discretisation) -> int:
+    """Cells along a rectangle's length."""
+    return max(1, math.ceil(geometry.length / disc.size - 1e-9))
+
+
 def dofs_estimate(scene: Scene, disc: Discretisation) -> int:
     """Displacement DOFs of the mesh `resolve` describes (exact for rectangles on hexahedra)."""
     layers = sum(disc.cells_per_ply)
     geometry = scene.geometry
+    if disc.model == "shell":
+        if disc.size_across is not None:  # a strip's structured triangles, two per rectangle
+            ny = max(1, math.ceil(geometry.width / disc.size_across - 1e-9))
+            return 3 * (disc.degree * nx_of(geometry, disc) + 1) * (disc.degree * ny + 1)
+        # gmsh's triangles: about 2.3 per size², and degree² / 2 nodes each
+        return int(3 * disc.degree**2 / 2.0 * 2.3 * geometry.area() / disc.size**2)
     share = 0.5 if disc.model == "half" else 1.0
     if disc.model == "section":
         nx = len(section_strip(geometry).nodes(disc.size)) - 1
         return 2 * (disc.degree * nx + 1) * (disc.degree * layers + 1)
-    nx = max(1, math.ceil(geometry.length / disc.size - 1e-9))
+    nx = nx_of(geometry, disc)
     if geometry.shape == "rectangle" and disc.cell == "hexahedron":
         ny = max(1, math.ceil(share * geometry.width / (disc.size_across or disc.size) - 1e-9))
         return 3 * (disc.degree * nx + 1) * (disc.degree * ny + 1) * (disc.degree * layers + 1)

@@ -106,24 +106,26 @@ def uniform_through_thickness(scene: Scene) -> bool:
             or (d.profile == "twist" and d.angle_bottom == d.angle_top))
 
 
-def stack_stiffness(scene: Scene, xy: np.ndarray, temperature: float, h: np.ndarray | None = None
-                    ) -> tuple[np.ndarray, ...]:
+def stack_stiffness(scene: Scene, xy: np.ndarray, temperature: float, h: np.ndarray | None = None,
+                    with_energy: bool = False) -> tuple[np.ndarray, ...]:
     """A, B, D (p, 3, 3) and N*, M* (p, 3) about the bottom face (z from 0 to h) at in-plane points ``xy``
-    (``h``: the thickness there, when the caller has it)."""
+    (``h``: the thickness there, when the caller has it); ``with_energy``: also W* (p,), ½ ∫ ε*ᵀ Q ε* dz, the
+    energy per area of the flat film held flat (what the stored energy is at zero strain)."""
     xy = np.asarray(xy, dtype=float)
     h = scene.geometry.thickness.evaluate(xy[:, 0], xy[:, 1]) if h is None else h
-    gamma = in_plane_angle(scene.director.in_plane, xy[:, 0], xy[:, 1])
+    # Each distinct in-plane angle once: a uniform director (or the shell's nodes, many to a cell) shares them.
+    angles, at = np.unique(in_plane_angle(scene.director.in_plane, xy[:, 0], xy[:, 1]), return_inverse=True)
     edges, plies, tilt, twist = _profile(scene, h)
-    p = len(xy)
+    p, q = len(xy), len(angles)
     A, B, D = (np.zeros((p, 3, 3)) for _ in range(3))
-    N_star, M_star = np.zeros((p, 3)), np.zeros((p, 3))
+    N_star, M_star, W_star = np.zeros((p, 3)), np.zeros((p, 3)), np.zeros(p)
     for j, ply in enumerate(plies):
         material = scene.ply_material(int(ply))
         coefficients = material_coefficients(material, temperature)
         eps_parallel, eps_perpendicular = material.strains(temperature)
-        n = director_vectors(np.full(p, tilt[j]), np.full(p, twist[j]), gamma)
-        Q = reduced_stiffness(stiffness_voigt(coefficients, n))
-        e_star = in_plane_eigenstrain(n, eps_parallel, eps_perpendicular)
+        n = director_vectors(np.full(q, tilt[j]), np.full(q, twist[j]), angles)
+        Q = reduced_stiffness(stiffness_voigt(coefficients, n))[at]
+        e_star = in_plane_eigenstrain(n, eps_parallel, eps_perpendicular)[at]
         z0, z1 = edges[:, j], edges[:, j + 1]
         w0, w1, w2 = z1 - z0, 0.5 * (z1**2 - z0**2), (z1**3 - z0**3) / 3.0
         A += Q * w0[:, None, None]
@@ -132,7 +134,8 @@ def stack_stiffness(scene: Scene, xy: np.ndarray, temperature: float, h: np.ndar
         Qe = np.einsum("kij,kj->ki", Q, e_star)
         N_star += Qe * w0[:, None]
         M_star += Qe * w1[:, None]
-    return A, B, D, N_star, M_star
+        W_star += 0.5 * np.einsum("ki,ki->k", e_star, Qe) * w0
+    return (A, B, D, N_star, M_star, W_star) if with_energy else (A, B, D, N_star, M_star)
 
 
 def stack_response(scene: Scene, xy: np.ndarray, temperature: float) -> StackResponse:

@@ -10,14 +10,15 @@ one it names; every condition that fails is named, so ``lcfilm check`` can say w
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..scene import Scene, SceneError
+from .checks import SLENDERNESS_LIMIT, slenderness
 from .director import director_vectors, in_plane_angle, tilt_and_twist
 
-ORDER = ("section", "half", "3d")  # cheapest first
+ORDER = ("section", "half", "3d")  # cheapest first (the shell: for films more slender than these resolve)
 MIRROR = np.diag([1.0, -1.0, 1.0])
 
 
@@ -144,6 +145,34 @@ def half_eligibility(scene: Scene) -> Eligibility:
     return Eligibility("half", tuple(failed))
 
 
+def shell_eligibility(scene: Scene) -> Eligibility:
+    """What the shell (``fem.shell_problem``) holds: a quasi-static film under a uniform temperature programme,
+    with nothing but its supports holding it."""
+    failed = []
+    if scene.dynamics is not None:
+        failed.append("[dynamics]: the shell has no inertia yet (the 3D model has)")
+    if scene.gravity is not None:
+        failed.append("[gravity]: the shell has no body force yet")
+    if scene.contact is not None:
+        failed.append("[contact]: the shell has no plate contact yet")
+    if scene.temperature.is_field:
+        failed.append(f"temperature.kind = {scene.temperature.kind!r}: the shell's laminate is at one uniform "
+                      "temperature (a field's temperature varies through the film)")
+    if scene.solver.stability == "on":
+        failed.append("solver.stability = 'on': the shell has no stability monitor yet")
+    model = scene.model
+    if model.degree == 1:
+        failed.append("model.degree = 1: the shell's bending strain is the displacement's second derivative, zero "
+                      "in a degree-1 cell")
+    solid_keys = [key for key, unset in (("cells_through_thickness", model.cells_through_thickness is None),
+                                         ("cell", model.cell == "hexahedron"), ("across", model.across == "auto"))
+                  if not unset]
+    if solid_keys:
+        failed.append(", ".join(f"model.{key}" for key in solid_keys) + " set: the solid models' mesh, not the "
+                      "shell's")
+    return Eligibility("shell", tuple(failed))
+
+
 def choose(scene: Scene) -> Choice:
     """The model for a scene: ``[model] kind``, or under "auto" the cheapest the scene allows."""
     checks = (section_eligibility(scene), half_eligibility(scene))
@@ -151,11 +180,24 @@ def choose(scene: Scene) -> Choice:
     kind = scene.model.kind
     if kind == "3d":
         return Choice("3d", "model.kind = '3d'", checks)
+    if kind == "shell":
+        by_name["shell"] = shell_eligibility(scene)
     if kind != "auto":
         check = by_name[kind]
         if not check.allowed:
             raise SceneError("model.kind", f"{kind!r} does not hold this scene: " + "; ".join(check.failed))
         return Choice(kind, f"model.kind = {kind!r}", checks)
+    solid = _cheapest_solid(scene, checks)
+    shell = shell_eligibility(scene)
+    ratio = slenderness(scene, solid.model)
+    if ratio > SLENDERNESS_LIMIT and shell.allowed:
+        return Choice("shell", f"auto: the film's span is {ratio:.4g} thinnest thicknesses, more slender than the "
+                      f"solid models resolve ({SLENDERNESS_LIMIT:g})", (*checks, shell))
+    return replace(solid, checks=(*checks, shell))
+
+
+def _cheapest_solid(scene: Scene, checks: tuple[Eligibility, ...]) -> Choice:
+    """Auto's choice among the solid models: the cheapest the scene allows."""
     for check in checks:
         if check.allowed and check.model == "section" and scene.model.fidelity == "accurate":
             # The section approximates (plane stress across the width, no clamp boundary layer); accurate

@@ -25,8 +25,10 @@ class PointEvaluator:
     def __init__(self, mesh, points: np.ndarray, drop_outside: bool = False, key: str = "output.centerline"):
         self.comm = mesh.comm
         self.points = np.ascontiguousarray(points, dtype=np.float64)
+        self.kept = np.ones(len(self.points), dtype=bool)  # which of ``points`` are evaluated
         if drop_outside:  # keep the points some cell holds (a curved outline's chords cut some off)
-            self.points = self.points[self._found(mesh)]
+            self.kept = self._found(mesh)
+            self.points = self.points[self.kept]
         tree = _compat.bounding_box_tree(mesh)
         cells = _compat.colliding_cells(mesh, tree, self.points)
         imap = mesh.topology.index_map(mesh.topology.dim)
@@ -111,7 +113,7 @@ class Markers:
 
     def positions(self, displacement) -> np.ndarray:
         """Deformed positions (markers, 3)."""
-        u = self.kin.displacements(self.evaluator(displacement))
+        u = self.kin.displaced(self.evaluator, displacement, self.reference)
         u[:, 1] *= self.flip
         return self.reference + u
 
@@ -150,8 +152,7 @@ class Centerline:
         self.evaluator = PointEvaluator(mesh, self.kin.mesh_points(self.reference))
 
     def shape(self, displacement) -> CenterlineShape:
-        u = self.kin.displacements(self.evaluator(displacement))
-        x = self.reference + u
+        x = self.reference + self.kin.displaced(self.evaluator, displacement, self.reference)
         n = self.count
         bottom, middle, top = x[:n], x[n:2 * n], x[2 * n:]
         return centerline_shape(self.s, bottom, middle, top)
@@ -219,27 +220,27 @@ class MidSurface:
         h = geometry.thickness.evaluate(xy[:, 0], xy[:, 1])
         reference = np.column_stack([xy, 0.5 * h])
         self.surface = PointEvaluator(mesh, kin.mesh_points(reference), drop_outside=True)
+        self.surface_reference = reference[self.surface.kept]
         self.edges = None
         if geometry.shape == "rectangle":
             x = np.linspace(0.0, geometry.length, count)
             edge = 0.5 * geometry.width * (1.0 - 1e-6)  # just inside, so that a cell holds every point
-            rows = [np.column_stack([x, np.full_like(x, y), 0.5 * geometry.thickness.evaluate(x, np.full_like(x, y))])
-                    for y in ((0.0, edge) if mirror else (-edge, edge))]
+            rows = np.vstack([np.column_stack([x, np.full_like(x, y), 0.5 * geometry.thickness.evaluate(
+                x, np.full_like(x, y))]) for y in ((0.0, edge) if mirror else (-edge, edge))])
             self.s = x
-            self.edges = PointEvaluator(mesh, kin.mesh_points(np.vstack(rows)), key="shape_fit edge rows")
+            self.edges = PointEvaluator(mesh, kin.mesh_points(rows), key="shape_fit edge rows")
+            self.edge_reference = rows
 
-    def _deformed(self, evaluator: PointEvaluator, displacement) -> tuple[np.ndarray, np.ndarray]:
-        reference = self.kin.reference_points(evaluator.points)
-        return reference, reference + self.kin.displacements(evaluator(displacement))
+    def _deformed(self, evaluator: PointEvaluator, reference: np.ndarray, displacement) -> np.ndarray:
+        return reference + self.kin.displaced(evaluator, displacement, reference)
 
     def points(self, displacement) -> np.ndarray:
         """Deformed mid-surface points, in the order of ``reference_points``."""
-        reference, deformed = self._deformed(self.surface, displacement)
-        return self._whole(reference, deformed)
+        reference = self.surface_reference
+        return self._whole(reference, self._deformed(self.surface, reference, displacement))
 
     def reference_points(self) -> np.ndarray:
-        reference = self.kin.reference_points(self.surface.points)
-        return self._whole(reference, reference)
+        return self._whole(self.surface_reference, self.surface_reference)
 
     def _whole(self, reference: np.ndarray, values: np.ndarray) -> np.ndarray:
         """The half's points and their mirror images (the film's whole mid-surface)."""
@@ -252,7 +253,7 @@ class MidSurface:
         """Deformed (left, right) edge rows of a rectangle; the half's left row is its mirror image."""
         if self.edges is None:
             return None
-        _, deformed = self._deformed(self.edges, displacement)
+        deformed = self._deformed(self.edges, self.edge_reference, displacement)
         n = len(self.s)
         left, right = deformed[:n], deformed[n:]
         if self.mirror:  # rows at y = 0 and the right edge: mirror the right edge for the left one

@@ -129,6 +129,9 @@ class ResultsWriter:
         self.temperature_field = dolfinx.fem.Function(Q, name="temperature")
         self.cell_fields += [tilt, self.temperature_field, problem.material.ply_id]
         kin = problem.kin
+        if kin.name == "shell":  # the face and its fibres: the film drawn with its thickness
+            self._frames = ShellFrames(problem, self.directory, self._resume_label)
+            return
         if kin.gdim == 2:  # a section's mesh: swept across the width for the picture
             self._frames = SectionFrames(problem, self.directory, self._resume_label)
             return
@@ -299,6 +302,53 @@ class VertexFrames:
             cells = np.vstack([cells, cells[:, swap] + len(unique)])
             data = {name: np.concatenate([values, values]) for name, values in data.items()}
         self.series.add(temperature, x, self.cell_type, cells, disp, data)
+
+
+class ShellFrames:
+    """The shell's film as VTU frames: wedges over its triangles, from the bottom face (z = 0) to the top
+    (z = h), the top carried by the fibre (``fem.shell.FibreField``); gathered on rank 0, nodes numbered by
+    their index in the mesh input as in ``VertexFrames``."""
+
+    def __init__(self, problem, directory: Path, resume_after: float | None = None):
+        self.problem = problem
+        self.comm = problem.mesh.comm
+        self.series = FrameSeries(directory, self.comm, resume_after)
+        mesh = problem.mesh
+        self.P1 = _compat.vector_space(mesh, "Lagrange", 1, dim=6)
+        self.vertex_fibre = dolfinx.fem.Function(self.P1)
+        self.owned_cells = mesh.topology.index_map(mesh.topology.dim).size_local
+        geometry = _compat.geometry_dofmap(mesh)[: self.owned_cells]
+        p1 = np.array([self.P1.dofmap.cell_dofs(c) for c in range(self.owned_cells)], dtype=np.int64)
+        inputs = np.asarray(mesh.geometry.input_global_indices, dtype=np.int64)
+        self.cells_global = inputs[geometry]
+        self.node_global = self.cells_global.ravel()
+        self.node_p1 = p1.ravel()
+        x = mesh.geometry.x[geometry.ravel()]
+        self.node_x = np.column_stack([x[:, 0], x[:, 1], np.zeros(len(x))])
+        self.node_h = problem.scene.geometry.thickness.evaluate(x[:, 0], x[:, 1])
+
+    def write(self, temperature: float, cell_fields: dict) -> None:
+        self.vertex_fibre.interpolate(self.problem.kin.fibre.update())
+        values = self.vertex_fibre.x.array.reshape(-1, 6)[self.node_p1]
+        cell_values = {name: f.x.array[self.problem.material.cell_dofs[: self.owned_cells]]
+                       for name, f in cell_fields.items()}
+        pieces = self.comm.gather((self.node_global, self.node_x, values, self.node_h, self.cells_global,
+                                   cell_values), root=0)
+        if self.comm.rank != 0:
+            return
+        ids = np.concatenate([p[0] for p in pieces])
+        unique, first = np.unique(ids, return_index=True)
+        x = np.concatenate([p[1] for p in pieces])[first]
+        fibre = np.concatenate([p[2] for p in pieces])[first]
+        h = np.concatenate([p[3] for p in pieces])[first]
+        renumber = np.full(unique.max() + 1, -1, dtype=np.int64)
+        renumber[unique] = np.arange(len(unique))
+        triangles = renumber[np.concatenate([p[4] for p in pieces])]
+        top = x + h[:, None] * np.array([0.0, 0.0, 1.0])
+        u_top = fibre[:, :3] + h[:, None] * fibre[:, 3:]
+        data = {name: np.concatenate([p[5][name] for p in pieces]) for name in cell_fields}
+        wedges = np.column_stack([triangles, triangles + len(unique)])
+        self.series.add(temperature, np.vstack([x, top]), "wedge", wedges, np.vstack([fibre[:, :3], u_top]), data)
 
 
 class SectionFrames:

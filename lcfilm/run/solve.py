@@ -11,6 +11,7 @@ from mpi4py import MPI
 
 from ..fem.mesh import build_mesh, mesh_spec
 from ..fem.problem import FilmProblem
+from ..fem.shell_problem import ShellProblem
 from ..plan import fidelity
 from ..plan.checks import scene_warnings
 from ..post.metrics import Centerline, Markers, MidSurface
@@ -101,7 +102,8 @@ def start(scene: Scene, out, comm: MPI.Comm, petsc_options, keep_shapes: bool, r
     results writer opens the directory, so a checkpoint that does not fit changes no file; what was made is
     destroyed when a step of this fails (a marker outside the film, say)."""
     disc = fidelity.resolve(scene)
-    problem = FilmProblem(scene, build_mesh(mesh_spec(scene, disc), comm), disc)
+    film = build_mesh(mesh_spec(scene, disc), comm)
+    problem = ShellProblem(scene, film, disc) if disc.model == "shell" else FilmProblem(scene, film, disc)
     solver = NewtonSolver(problem, scene.solver, force_scaled(problem, petsc_options))
     monitor = None
     try:

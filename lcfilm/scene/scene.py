@@ -99,7 +99,7 @@ class Supports:
 FIDELITIES = ("fast", "balanced", "accurate")
 # What a picture of the deformed film can be coloured by (post.pictures draws them).
 PICTURE_FIELDS = ("curvature", "temperature", "tilt", "displacement", "ply", "gaussian_curvature")
-MODEL_KINDS = ("auto", "3d", "section", "half")
+MODEL_KINDS = ("auto", "3d", "section", "half", "shell")
 
 
 @dataclass(frozen=True)
@@ -123,8 +123,6 @@ class Model:
                 f"expected 'auto', 'plane-stress' or 'plane-strain', got {self.across!r}")
         require(self.fidelity in FIDELITIES, "model.fidelity",
                  f"expected one of {', '.join(FIDELITIES)}, got {self.fidelity!r}")
-        require(self.kind != "shell", "model.kind", "the shell is not a scene's model yet (its formulation and "
-                "its limits: docs/notes/shell.md); expected one of " + ", ".join(MODEL_KINDS))
         require(self.kind in MODEL_KINDS, "model.kind", f"expected one of {', '.join(MODEL_KINDS)}, got {self.kind!r}")
         if self.size is not None:
             positive(self.size, "model.size")
@@ -139,6 +137,20 @@ class Model:
             require(self.degree in (1, 2, 3), "model.degree", f"expected 1, 2 or 3, got {self.degree}")
         require(self.cell in ("hexahedron", "tetrahedron"), "model.cell",
                  f"expected 'hexahedron' or 'tetrahedron', got {self.cell!r}")
+        if self.kind == "shell":
+            self._check_shell()
+
+    def _check_shell(self) -> None:
+        """The shell meshes the outline alone (triangles; the plies are in its laminate integrals), so the
+        solid models' keys for the mesh through the thickness and across a strip mean nothing to it."""
+        shell = "model.kind = 'shell'"
+        require(self.cells_through_thickness is None, "model.cells_through_thickness",
+                f"{shell} integrates the plies exactly and has no cells through the thickness: expected it unset")
+        require(self.cell == "hexahedron", "model.cell", f"{shell} meshes the outline with triangles: expected "
+                "model.cell unset")
+        require(self.across == "auto", "model.across", f"{shell} has no section: expected model.across unset")
+        require(self.degree in (None, 2, 3), "model.degree", f"{shell}: expected 2 or 3 (its bending strain "
+                f"is the displacement's second derivative, zero in a degree-1 cell), got {self.degree}")
 
 
 @dataclass(frozen=True)

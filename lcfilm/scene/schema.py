@@ -197,13 +197,18 @@ SECTIONS: tuple[Section, ...] = (
     ), "How the film is held."),
     Section("model", Model, (
         _k("fidelity", _STRING, "", "fast, balanced or accurate: the defaults of the keys below"),
-        _k("kind", _STRING, "", "auto (the cheapest the scene allows), 3d, section or half"),
-        _k("size", _NUMBER, "mm", "in-plane cell size (along a rectangle's length); unset: from the fidelity"),
-        _k("size_across", _NUMBER, "mm", "rectangles: the cell size across the width; unset: from the fidelity"),
+        _k("kind", _STRING, "", "auto (the cheapest the scene allows; the shell for a film too slender for "
+           "the solid models), 3d, section, half or shell"),
+        _k("size", _NUMBER, "mm", "in-plane cell size (along a rectangle's length; the shell's triangles); "
+           "unset: from the fidelity"),
+        _k("size_across", _NUMBER, "mm", "rectangles: the cell size across the width (the shell: a strip's "
+           "structured triangles); unset: from the fidelity"),
         _k("cells_through_thickness", _INTEGER, "—",
-           "per ply (layers) or in total; unset: from the fidelity (1 for a film uniform through it)"),
-        _k("degree", _INTEGER, "—", "the displacement's polynomial degree, 1, 2 or 3; unset: from the fidelity"),
-        _k("cell", _STRING, "", "hexahedron or tetrahedron"),
+           "per ply (layers) or in total; unset: from the fidelity (1 for a film uniform through it). Not "
+           "the shell's: it integrates each ply exactly (a continuous profile in 48 plies)"),
+        _k("degree", _INTEGER, "—", "the displacement's polynomial degree, 1, 2 or 3 (the shell: 2 or 3); "
+           "unset: from the fidelity (3)"),
+        _k("cell", _STRING, "", "the solid models' cells: hexahedron or tetrahedron (the shell's are triangles)"),
         _k("quadrature_degree", _INTEGER, "—", "the forms' quadrature degree; unset: 2 × degree"),
         _k("across", _STRING, "", "the section's strain across the width: auto (plane strain once w² > 50 R h, "
            "R the natural radius), plane-stress or plane-strain"),

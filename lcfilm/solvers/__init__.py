@@ -33,7 +33,9 @@ def make_stepper(problem, solver, stability=None):
     if scene.dynamics is not None:
         return TimeStepper(problem, solver)
     kinds = {"arc-length": ArcLengthContinuation, "steps": TemperatureStepper, "auto": AutoContinuation}
-    return StaticPath(problem, solver, kinds[scene.solver.method](problem, solver, scene.solver, stability=stability))
+    # A model may scale the temperature steps to its film (fem.shell_problem: kelvin per bending angle).
+    settings = getattr(problem, "continuation_settings", scene.solver)
+    return StaticPath(problem, solver, kinds[settings.method](problem, solver, settings, stability=stability))
 
 
 __all__ = ["StaticPath", "make_stepper"]

@@ -30,6 +30,21 @@ class TemperatureStepper:
         self.settings = settings
         self.min_step = settings.min_step if min_step is None else min_step
         self.stability = stability  # a stability.StabilityMonitor, or None
+        self._base = None  # the converged state a secant prediction starts from
+
+    def _predict(self, secant, change: float):
+        """With the problem's ``secant_predictor`` (the shell's), start Newton from the last step's secant
+        scaled to this one, u + Δu ΔT / ΔT_last, and return the converged state it starts from (``base``);
+        otherwise leave u at the converged state (None)."""
+        if not getattr(self.problem, "secant_predictor", False) or secant is None or secant[1] == 0.0:
+            return None
+        u = self.problem.u
+        if self._base is None:
+            self._base = u.copy()
+        self._base.x.array[:] = u.x.array
+        u.x.array[:] += (change / secant[1]) * secant[0]
+        u.x.scatter_forward()
+        return self._base
 
     def run(self, end: float, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:
         problem, settings = self.problem, self.settings
@@ -53,7 +68,7 @@ class TemperatureStepper:
             target = end if this_step == remaining else converged_T + direction * this_step
             problem.set_temperature(target)
             tick = time.perf_counter()
-            report = self.solver.solve(converged_T)
+            report = self.solver.solve(converged_T, base=self._predict(result.secant, target - converged_T))
             elapsed = time.perf_counter() - tick
             ok = report.converged and finite(problem.u, problem.comm)
             switched = None
@@ -154,19 +169,21 @@ class AutoContinuation:
     def __init__(self, problem: FilmProblem, solver: NewtonSolver, settings: SolverSettings, stability=None):
         self.stepper = TemperatureStepper(problem, solver, settings,
                                           min_step=max(settings.min_step, settings.switch_step), stability=stability)
-        self.arc_length = ArcLengthContinuation(problem, solver, settings, stability=stability)
-        self.problem = problem
+        self.problem, self.solver, self.settings, self.stability = problem, solver, settings, stability
 
     def run(self, end: float, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:
+        start = self.problem.temperature
         first = self.stepper.run(end, on_step)
         if first.completed:
             return first
         logger.info("temperature steps stalled at T = %.6g °C; continuing by arc length",
                     self.problem.temperature)
-        second = self.arc_length.run(end, on_step, secant=first.secant)
+        # Built only now: its ∂R/∂T form (and the shell's stack rates) cost a compile that most runs never need.
+        arc_length = ArcLengthContinuation(self.problem, self.solver, self.settings, stability=self.stability)
+        second = arc_length.run(end, on_step, secant=first.secant)
         second.steps = first.steps + second.steps
         if second.completed:
             second.message = (f"reached T = {self.problem.temperature:.6g} °C in {len(second.steps)} steps "
                               f"({len(first.steps)} temperature steps, then arc length from "
-                              f"T = {first.steps[-1].temperature if first.steps else float('nan'):.6g} °C)")
+                              f"T = {first.steps[-1].temperature if first.steps else start:.6g} °C)")
         return second
