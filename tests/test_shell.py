@@ -6,8 +6,6 @@ in temperature."""
 from __future__ import annotations
 
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -25,9 +23,9 @@ from lcfilm.validation.shell_strip import StripCase, StripShell, bilayer, roll, 
 from lcfilm.validation.suite import bilayer_scene
 
 try:
-    from conftest import mpirun
+    from conftest import script_on_ranks
 except ImportError:  # run as a script under mpirun
-    mpirun = None
+    script_on_ranks = None
 
 
 def test_the_shell_energy_is_that_of_the_laminate_and_blind_to_rigid_rotation():
@@ -126,13 +124,7 @@ def test_the_shell_rolls_a_splay_of_slenderness_1e4_to_laminate_theory():
 
 @pytest.mark.mpi
 def test_the_shell_rolls_the_same_on_two_ranks(rolled_slender, tmp_path):
-    out = tmp_path / "roll.json"
-    # Python's own copy of the environment: the one MPI's initialisation here has added to would make the
-    # launcher fail.
-    done = subprocess.run(mpirun(2) + [sys.executable, __file__, str(out)], capture_output=True, text=True,
-                          timeout=900, env=dict(os.environ))
-    assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
-    parallel = json.loads(out.read_text())
+    parallel = script_on_ranks(__file__, tmp_path / "roll.json")
     assert parallel["stack_error"] < 1e-12  # each cell's own stack, ghosts included
     assert "diverged_at_turns" not in parallel, "Newton diverged on 2 ranks"
     # Round-off differs with the partition, and at this slenderness the tangent amplifies it (condition

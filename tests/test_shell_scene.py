@@ -6,8 +6,6 @@ on 2 ranks, and the scenes and keys it refuses."""
 from __future__ import annotations
 
 import json
-import os
-import subprocess
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -22,9 +20,9 @@ from lcfilm.scene import Gravity, Model, SceneError, Thickness
 from lcfilm.validation.shell_cases import THICKNESS, rolled_bilayer, slender_splay, tapered_splay
 
 try:
-    from conftest import mpirun
+    from conftest import script_on_ranks
 except ImportError:  # run as a script under mpirun
-    mpirun = None
+    script_on_ranks = None
 
 
 def rolling_bilayer():
@@ -125,11 +123,7 @@ def test_a_shell_scene_it_cannot_hold_is_refused_naming_the_key():
 
 @pytest.mark.mpi
 def test_a_shell_scene_solves_the_same_on_two_ranks(rolled, tmp_path):
-    out = tmp_path / "rolled.json"
-    done = subprocess.run(mpirun(2) + [sys.executable, __file__, str(out)], capture_output=True, text=True,
-                          timeout=900, env=dict(os.environ))
-    assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
-    parallel = json.loads(out.read_text())
+    parallel = script_on_ranks(__file__, tmp_path / "rolled.json")
     serial = summary(rolled[1])
     assert parallel["completed"] and parallel["kind"] == "shell" and parallel["dofs"] == serial["dofs"]
     # The partition changes the round-off, which the slender film's tangent amplifies (test_shell: 5e-7).

@@ -262,44 +262,27 @@ class VertexFrames:
         self.mirror = mirror
         self.comm = problem.mesh.comm
         self.series = FrameSeries(directory, self.comm, resume_after)
-        mesh = problem.mesh
-        self.P1 = _compat.vector_space(mesh, "Lagrange", 1)
-        self.vertex_u = dolfinx.fem.Function(self.P1)
-        tdim = mesh.topology.dim
-        self.owned_cells = mesh.topology.index_map(tdim).size_local
-        geometry = _compat.geometry_dofmap(mesh)[: self.owned_cells]
-        p1 = np.array([self.P1.dofmap.cell_dofs(c) for c in range(self.owned_cells)], dtype=np.int64)
-        inputs = np.asarray(mesh.geometry.input_global_indices, dtype=np.int64)
-        self.cells_global = inputs[geometry]
-        self.node_global = self.cells_global.ravel()
-        self.node_p1 = p1.ravel()
-        self.node_x = mesh.geometry.x[geometry.ravel()]
-        self.cell_type = "hexahedron" if geometry.shape[1] == 8 else "tetra"
+        self.vertex_u = dolfinx.fem.Function(_compat.vector_space(problem.mesh, "Lagrange", 1))
+        self.nodes = GatheredNodes(problem.mesh, self.vertex_u.function_space)
+        corners = self.nodes.cells_global.shape[1]
+        self.cell_type = "hexahedron" if corners == 8 else "tetra"
         # dolfinx's tensor-product hexahedron order → VTK's counter-clockwise order.
-        self.vtk_order = [0, 1, 3, 2, 4, 5, 7, 6] if geometry.shape[1] == 8 else [0, 1, 2, 3]
+        self.vtk_order = [0, 1, 3, 2, 4, 5, 7, 6] if corners == 8 else [0, 1, 2, 3]
 
     def write(self, temperature: float, cell_fields: dict) -> None:
         self.vertex_u.interpolate(self.problem.u)
-        u = self.vertex_u.x.array.reshape(-1, 3)[self.node_p1]
-        cell_values = {name: f.x.array[self.problem.material.cell_dofs[: self.owned_cells]]
-                       for name, f in cell_fields.items()}
-        pieces = self.comm.gather((self.node_global, self.node_x, u, self.cells_global, cell_values), root=0)
-        if self.comm.rank != 0:
+        gathered = self.nodes.gather(self.vertex_u.x.array.reshape(-1, 3), cell_fields,
+                                     self.problem.material.cell_dofs)
+        if gathered is None:
             return
-        ids = np.concatenate([p[0] for p in pieces])
-        unique, first = np.unique(ids, return_index=True)
-        x = np.concatenate([p[1] for p in pieces])[first]
-        disp = np.concatenate([p[2] for p in pieces])[first]
-        renumber = np.full(unique.max() + 1, -1, dtype=np.int64)
-        renumber[unique] = np.arange(len(unique))
-        cells = renumber[np.concatenate([p[3] for p in pieces])][:, self.vtk_order]
-        data = {name: np.concatenate([p[4][name] for p in pieces]) for name in cell_fields}
+        x, disp, cells, data = gathered
+        cells = cells[:, self.vtk_order]
         if self.mirror:
             flip = np.array([1.0, -1.0, 1.0])
             x, disp = np.vstack([x, x * flip]), np.vstack([disp, disp * flip])
             # A mirror image turns cells inside out: reorder its vertices to keep their volume positive.
             swap = [4, 5, 6, 7, 0, 1, 2, 3] if self.cell_type == "hexahedron" else [1, 0, 2, 3]
-            cells = np.vstack([cells, cells[:, swap] + len(unique)])
+            cells = np.vstack([cells, cells[:, swap] + len(x) // 2])
             data = {name: np.concatenate([values, values]) for name, values in data.items()}
         self.series.add(temperature, x, self.cell_type, cells, disp, data)
 
@@ -313,42 +296,56 @@ class ShellFrames:
         self.problem = problem
         self.comm = problem.mesh.comm
         self.series = FrameSeries(directory, self.comm, resume_after)
-        mesh = problem.mesh
-        self.P1 = _compat.vector_space(mesh, "Lagrange", 1, dim=6)
-        self.vertex_fibre = dolfinx.fem.Function(self.P1)
-        self.owned_cells = mesh.topology.index_map(mesh.topology.dim).size_local
-        geometry = _compat.geometry_dofmap(mesh)[: self.owned_cells]
-        p1 = np.array([self.P1.dofmap.cell_dofs(c) for c in range(self.owned_cells)], dtype=np.int64)
-        inputs = np.asarray(mesh.geometry.input_global_indices, dtype=np.int64)
-        self.cells_global = inputs[geometry]
-        self.node_global = self.cells_global.ravel()
-        self.node_p1 = p1.ravel()
-        x = mesh.geometry.x[geometry.ravel()]
-        self.node_x = np.column_stack([x[:, 0], x[:, 1], np.zeros(len(x))])
-        self.node_h = problem.scene.geometry.thickness.evaluate(x[:, 0], x[:, 1])
+        self.vertex_fibre = dolfinx.fem.Function(_compat.vector_space(problem.mesh, "Lagrange", 1, dim=6))
+        self.nodes = GatheredNodes(problem.mesh, self.vertex_fibre.function_space)
+        x = self.nodes.node_x
+        self.nodes.node_x = np.column_stack([x[:, 0], x[:, 1], np.zeros(len(x))])
+        self.thickness = problem.scene.geometry.thickness
 
     def write(self, temperature: float, cell_fields: dict) -> None:
         self.vertex_fibre.interpolate(self.problem.kin.fibre.update())
-        values = self.vertex_fibre.x.array.reshape(-1, 6)[self.node_p1]
-        cell_values = {name: f.x.array[self.problem.material.cell_dofs[: self.owned_cells]]
-                       for name, f in cell_fields.items()}
-        pieces = self.comm.gather((self.node_global, self.node_x, values, self.node_h, self.cells_global,
-                                   cell_values), root=0)
-        if self.comm.rank != 0:
+        gathered = self.nodes.gather(self.vertex_fibre.x.array.reshape(-1, 6), cell_fields,
+                                     self.problem.material.cell_dofs)
+        if gathered is None:
             return
-        ids = np.concatenate([p[0] for p in pieces])
+        x, fibre, triangles, data = gathered
+        h = self.thickness.evaluate(x[:, 0], x[:, 1])[:, None]
+        top = x + h * np.array([0.0, 0.0, 1.0])
+        wedges = np.column_stack([triangles, triangles + len(x)])
+        self.series.add(temperature, np.vstack([x, top]), "wedge", wedges,
+                        np.vstack([fibre[:, :3], fibre[:, :3] + h * fibre[:, 3:]]), data)
+
+
+class GatheredNodes:
+    """The owned cells' geometry nodes, numbered by their index in the mesh input (the mesh is built on rank
+    0, so the ranks' pieces join into one grid), with their dofs in a degree-1 space on the same nodes."""
+
+    def __init__(self, mesh, P1):
+        self.comm = mesh.comm
+        self.owned_cells = mesh.topology.index_map(mesh.topology.dim).size_local
+        geometry = _compat.geometry_dofmap(mesh)[: self.owned_cells]
+        self.node_p1 = np.array([P1.dofmap.cell_dofs(c) for c in range(self.owned_cells)], dtype=np.int64).ravel()
+        inputs = np.asarray(mesh.geometry.input_global_indices, dtype=np.int64)
+        self.cells_global = inputs[geometry]
+        self.node_x = mesh.geometry.x[geometry.ravel()]
+
+    def gather(self, values: np.ndarray, cell_fields: dict, cell_dofs: np.ndarray):
+        """On rank 0 (None elsewhere): the nodes' coordinates and ``values`` (per P1 dof, (dofs, k)), the cells
+        in the joined numbering, and each DG0 field of ``cell_fields`` per cell (``cell_dofs``: each local cell's
+        DG0 dof)."""
+        cell_values = {name: f.x.array[cell_dofs[: self.owned_cells]] for name, f in cell_fields.items()}
+        pieces = self.comm.gather((self.cells_global, self.node_x, values[self.node_p1], cell_values), root=0)
+        if self.comm.rank != 0:
+            return None
+        ids = np.concatenate([p[0].ravel() for p in pieces])
         unique, first = np.unique(ids, return_index=True)
         x = np.concatenate([p[1] for p in pieces])[first]
-        fibre = np.concatenate([p[2] for p in pieces])[first]
-        h = np.concatenate([p[3] for p in pieces])[first]
+        node_values = np.concatenate([p[2] for p in pieces])[first]
         renumber = np.full(unique.max() + 1, -1, dtype=np.int64)
         renumber[unique] = np.arange(len(unique))
-        triangles = renumber[np.concatenate([p[4] for p in pieces])]
-        top = x + h[:, None] * np.array([0.0, 0.0, 1.0])
-        u_top = fibre[:, :3] + h[:, None] * fibre[:, 3:]
-        data = {name: np.concatenate([p[5][name] for p in pieces]) for name in cell_fields}
-        wedges = np.column_stack([triangles, triangles + len(unique)])
-        self.series.add(temperature, np.vstack([x, top]), "wedge", wedges, np.vstack([fibre[:, :3], u_top]), data)
+        cells = renumber[np.concatenate([p[0] for p in pieces])]
+        data = {name: np.concatenate([p[3][name] for p in pieces]) for name in cell_fields}
+        return x, node_values, cells, data
 
 
 class SectionFrames:
