@@ -218,13 +218,11 @@ class ShellKinematics(PointDisplacements):
         return Solid().rigid_constraints(bottom, along_x, across, in_plane_only)
 
     def mesh_points(self, points: np.ndarray) -> np.ndarray:
+        """Reference points (x, y, z) → mesh coordinates (x, y, 0); mesh coordinates → points of the bottom face."""
         p = np.asarray(points, dtype=float)
         return np.column_stack([p[:, 0], p[:, 1], np.zeros(len(p))])
 
-    def reference_points(self, x: np.ndarray) -> np.ndarray:
-        """Mesh coordinates → points of the bottom face (z = 0)."""
-        x = np.asarray(x, dtype=float)
-        return np.column_stack([x[:, 0], x[:, 1], np.zeros(len(x))])
+    reference_points = mesh_points  # the face is the plane z = 0 of the mesh: one map serves both ways
 
     def displacements(self, values: np.ndarray) -> np.ndarray:
         return np.asarray(values, dtype=float)[:, :3]
