@@ -35,7 +35,7 @@ class CellData:
         self.ply_index = ply_index_per_cell(film)
         cells = np.arange(self.count, dtype=np.int32)
         self.midpoints = kin.reference_points(dolfinx.mesh.compute_midpoints(mesh, tdim, cells))
-        self.thickness = scene.geometry.thickness.evaluate(self.midpoints[:, 0], self.midpoints[:, 1])
+        self.thickness = kin.thickness(scene.geometry.thickness).evaluate(self.midpoints[:, 0], self.midpoints[:, 1])
         self.zeta = np.clip(self.midpoints[:, 2] / self.thickness, 0.0, 1.0)
         self.directors = cell_directors(scene.director, scene.plies, self.ply_index, self.midpoints, self.zeta)
 

@@ -23,11 +23,34 @@ Constraints = list[tuple[np.ndarray, tuple[int, ...]]]
 
 class PointDisplacements:
     """How a model's displacement reads at reference points: its values there (``fem.shell`` adds the
-    fibre's turn at each point's height)."""
+    fibre's turn at each point's height, ``fem.ring`` the closing's displacement). A model whose mesh is not
+    the flat film (the ring's) also says where its mesh lies in space, and pulls the flat film's law and
+    gradients back to its mesh; here the mesh is the flat film."""
+
+    settles = False  # whether the model's reference state needs an equilibrium solve before the programme
+
+    def reference_state(self, u) -> None:
+        """Set u to the model's reference state: the flat film, zero (it is a Function's start)."""
+
+    def thickness(self, thickness):
+        """The film's thickness h(x, y) as the model meshes it: the scene's."""
+        return thickness
 
     def displaced(self, evaluator, u, reference: np.ndarray) -> np.ndarray:
         """The displacement (n, 3) of the reference points (n, 3) that ``evaluator`` holds."""
         return self.displacements(evaluator(u))
+
+    def spatial_points(self, x: np.ndarray) -> np.ndarray:
+        """Mesh coordinates → where they are in space before the model's displacement."""
+        return self.reference_points(x)
+
+    def pulled_back(self, law, mesh):
+        """The constitutive law as the mesh sees it."""
+        return law
+
+    def material_gradient(self, A, mesh):
+        """A gradient over the mesh as one over the flat film."""
+        return A
 
 
 @dataclass(frozen=True)
@@ -146,8 +169,14 @@ def kinematics(name: str, disc=None, geometry=None):
         return KINEMATICS[name]
     from ..plan.section import section_strip
 
+    across = disc.section_state or "plane stress"
+    if geometry.shape == "ring":
+        from ..plan.ring import RingMap
+        from .ring import RingSection
+
+        return RingSection(across=across, ring=RingMap.of(geometry, disc.size))
     strip = section_strip(geometry) if geometry.shape != "rectangle" else None
-    return Section(across=disc.section_state or "plane stress", strip=strip)
+    return Section(across=across, strip=strip)
 
 
 def displacement_gradient(kin, u):
@@ -189,12 +218,13 @@ def lamina_curvatures(kin, u):
     operator g⁻¹b has mean curvature H = ½ tr and Gaussian curvature K = det b / det g. Returns
     (κ, H, K) with κ = H ± √(H² − K) the principal curvature of larger magnitude: 1/r_c of a roll.
     """
-    F = deformation_gradient(displacement_gradient(kin, u))
+    mesh = u.function_space.mesh
+    F = kin.material_gradient(deformation_gradient(displacement_gradient(kin, u)), mesh)
     cofactor_z = ufl.as_vector([F[1, 0] * F[2, 1] - F[2, 0] * F[1, 1],
                                 F[2, 0] * F[0, 1] - F[0, 0] * F[2, 1],
                                 F[0, 0] * F[1, 1] - F[1, 0] * F[0, 1]])  # a_1 × a_2
     n = cofactor_z / ufl.sqrt(ufl.dot(cofactor_z, cofactor_z))
-    dn = kin.grad(n)
+    dn = kin.material_gradient(kin.grad(n), mesh)
     a = [ufl.as_vector([F[i, alpha] for i in range(3)]) for alpha in range(2)]
     b = [[-0.5 * (ufl.dot(dn[:, alpha], a[beta]) + ufl.dot(dn[:, beta], a[alpha])) for beta in range(2)]
          for alpha in range(2)]

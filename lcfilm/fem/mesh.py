@@ -49,8 +49,8 @@ class MeshSpec:
     def __post_init__(self):
         if self.model not in ("3d", "half", "section", "shell"):
             raise ValueError(f"model.kind: expected '3d', 'half', 'section' or 'shell', got {self.model!r}")
-        if self.model == "section" and self.geometry.shape not in ("rectangle", "polygon"):
-            raise ValueError("model.kind = 'section': expected a rectangle or a polygon")
+        if self.model == "section" and self.geometry.shape not in ("rectangle", "polygon", "ring"):
+            raise ValueError("model.kind = 'section': expected a rectangle, a polygon or a ring")
         if self.size_across is not None and self.size_across <= 0:
             raise ValueError(f"model.size_across: expected a positive cell size, got {self.size_across}")
         if self.size <= 0:
@@ -241,7 +241,7 @@ def extrude(points: np.ndarray, cells: np.ndarray, levels: np.ndarray, cell: str
 def build_mesh(spec: MeshSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> FilmMesh:
     """Build (or load the cached planar mesh of) the film and map it to the physical thickness."""
     if spec.model == "section":
-        return _section_mesh(spec, comm)
+        return _ring_mesh(spec, comm) if spec.geometry.shape == "ring" else _section_mesh(spec, comm)
     made = on_rank_zero(lambda: _cached_planar(spec), comm)  # a meshing failure reaches every rank
     if spec.model == "shell":  # the flat bottom face: triangles in (x, y)
         points, cells = made if comm.rank == 0 else (np.zeros((0, 2)), np.zeros((0, 3), dtype=np.int64))
@@ -291,6 +291,37 @@ def _section_mesh(spec: MeshSpec, comm: MPI.Comm) -> FilmMesh:
     mesh = _compat.create_mesh(comm, cells, x, "quadrilateral")
     ply_tags = _ply_tags(mesh, spec, axis=1)
     apply_thickness(mesh, spec, axis=1)
+    return FilmMesh(mesh=mesh, ply_tags=ply_tags, spec=spec)
+
+
+def _ring_mesh(spec: MeshSpec, comm: MPI.Comm) -> FilmMesh:
+    """A ring's x–z section: the strip's structured quadrilaterals in (s, ζ), closed on themselves (the last column
+    of cells shares the first one's nodes), mapped to z = ζ h(s) and then round the ring (``plan.ring.RingMap``).
+
+    The joint's nodes (s = 0 ≡ L) take the thin end's heights, so the thin end's face is bonded whole to the
+    thick end's lower part and the first cells rise from the thin end's thickness to the thick end's: the step
+    becomes a ramp one cell long. The polygon's vertices sit out by ``chord_scale``, so that each cell's sides
+    are as long as the strip's cells (its closing strain exact, not a chord's)."""
+    from ..plan.ring import RingMap
+
+    ring = RingMap.of(spec.geometry, spec.size)
+    n = ring.cells
+    levels = layer_fractions(spec)
+    along = np.arange(n) * spec.geometry.length / n
+    x = np.zeros((0, 2))
+    cells = np.zeros((0, 4), dtype=np.int64)
+    if comm.rank == 0:
+        x = np.column_stack([np.tile(along, len(levels)), np.repeat(levels, n)])
+        i, k = np.meshgrid(np.arange(n), np.arange(len(levels) - 1), indexing="ij")
+        here, there = (k * n + i).ravel(), (k * n + (i + 1) % n).ravel()
+        cells = np.column_stack([here, there, here + n, there + n])  # tensor-product order
+    mesh = _compat.create_mesh(comm, cells, x, "quadrilateral")
+    ply_tags = _ply_tags(mesh, spec, axis=1)
+    geometry = mesh.geometry.x
+    s = geometry[:, 0].copy()
+    geometry[:, 0] = np.where(s <= 1e-9 * spec.geometry.length, spec.geometry.length, s)  # the joint: the thin end
+    apply_thickness(mesh, spec, axis=1)
+    geometry[:, :2] = ring.to_ring(s, geometry[:, 1])
     return FilmMesh(mesh=mesh, ply_tags=ply_tags, spec=spec)
 
 

@@ -23,6 +23,11 @@ class FilmNodes:
         return self.kin.reference_points(self.V.tabulate_dof_coordinates())
 
     @functools.cached_property
+    def spatial(self) -> np.ndarray:
+        """Where those nodes are in space before the displacement (a ring's mesh is not its flat strip)."""
+        return self.kin.spatial_points(self.V.tabulate_dof_coordinates())
+
+    @functools.cached_property
     def owned_thickness(self) -> np.ndarray:
         """The film's thickness at the owned nodes' reference positions (every step's penetration divides by it)."""
         nodes = self.reference[: self.V.dofmap.index_map.size_local]
@@ -32,7 +37,7 @@ class FilmNodes:
         """The owned nodes' reference positions and their deformed heights z + u_z (z is the last component)."""
         block = self.kin.gdim
         owned = self.V.dofmap.index_map.size_local
-        return self.reference[:owned], (self.reference[:owned, 2]
+        return self.reference[:owned], (self.spatial[:owned, 2]
                                         + self.u.x.array[: owned * block].reshape(-1, block)[:, -1])
 
     def penetration_ratio(self, plane: float) -> float:

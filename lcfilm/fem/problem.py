@@ -45,7 +45,9 @@ class FilmProblem:
         self.V = _compat.vector_space(self.mesh, "Lagrange", disc.degree)
         self.u = dolfinx.fem.Function(self.V, name="displacement")
         self.u_base = dolfinx.fem.Function(self.V, name="mixed_newton_base")
-        self.nodes = FilmNodes(self.V, self.u, self.kin, scene.geometry.thickness)
+        self.thickness = self.kin.thickness(scene.geometry.thickness)  # h(x, y) as the mesh has it
+        self.nodes = FilmNodes(self.V, self.u, self.kin, self.thickness)
+        self.kin.reference_state(self.u)
 
         # Per-cell fields and the temperature that sets them.
         self.cells = CellData(scene, film, self.kin)
@@ -53,7 +55,7 @@ class FilmProblem:
         self.thermal = ThermalState(scene, self.cells, self.material, self.nodes)
 
         # Constitutive model and forms.
-        self.law = ConstitutiveModel(self.material, across=self.kin.across)
+        self.law = self.kin.pulled_back(ConstitutiveModel(self.material, across=self.kin.across), self.mesh)
         # A section of varying width: every integral weighted by w(x) / width (fem.forms.WeightedMeasure).
         self.width_weight = self.kin.weight(self.mesh) if hasattr(self.kin, "weight") else None
         self.dx = WeightedMeasure.of(ufl.Measure("dx", domain=self.mesh,
@@ -103,9 +105,9 @@ class FilmProblem:
 
     @property
     def needs_ramp(self) -> bool:
-        """A static solve has loads or a temperature field to ramp on."""
+        """A static solve has loads or a temperature field to ramp on (or, a ring, its closing to settle)."""
         static = self.scene.dynamics is None
-        return static and (self.scene.gravity is not None or self.scene.temperature.is_field)
+        return static and (self.scene.gravity is not None or self.scene.temperature.is_field or self.kin.settles)
 
     def apply_ramp(self, share: float) -> None:
         """``share`` of the static loads and of the temperature field."""

@@ -61,7 +61,7 @@ def largest_mismatch(scene: Scene) -> tuple[float, float]:
 def slenderness(scene: Scene, model: str) -> float:
     """Largest in-plane dimension the model holds (the section: the length) over the thinnest thickness."""
     g = scene.geometry
-    if g.shape == "rectangle":
+    if g.is_strip:  # a ring's strip: its length (a closed ring's softest mode is shorter, so this errs safe)
         span = g.length if model == "section" else max(g.length, g.width)
     elif g.shape == "polygon":
         v = np.array(g.vertices)

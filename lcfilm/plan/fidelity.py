@@ -34,6 +34,7 @@ from .checks import check_model_limits, check_shell_window
 from .laminate import uniform_through_thickness
 from .models import choose, shell_eligibility
 from .resolution import curvature_estimate, outline_span
+from .ring import ring_cells
 from .section import section_state, section_strip
 
 
@@ -101,12 +102,14 @@ def resolve(scene: Scene) -> Discretisation:
     size_across = None
     strip = estimate.case in ("cylindrical", "flat")
     if choice.model == "section":
+        # A ring's section also bends by its closing, 2π over its length, before the film's own bending.
+        closing = 2.0 * math.pi / geometry.length if geometry.shape == "ring" else 0.0
         size = model.size or limited(section_strip(geometry).length / level.cells_min,
-                                     estimate.along_x + estimate.metric)
-    elif geometry.shape == "rectangle" and strip:
+                                     estimate.along_x + estimate.metric + closing)
+    elif geometry.is_strip and strip:
         size = model.size or limited(geometry.length / level.cells_min, estimate.along_x + estimate.metric)
         size_across = model.size_across or min(max(size, geometry.width / level.cells_across_width), geometry.width)
-    elif geometry.shape == "rectangle":  # bending across the width too: each direction from its own curvature
+    elif geometry.is_strip:  # bending across the width too: each direction from its own curvature
         size = model.size or limited(geometry.length / level.cells_outline, estimate.along_x + estimate.metric)
         size_across = model.size_across or limited(
             min(geometry.width / level.cells_across_width, geometry.length / level.cells_outline),
@@ -135,7 +138,8 @@ def resolve(scene: Scene) -> Discretisation:
     if choice.model == "section" and model.across != "auto":
         state, why = model.across.replace("-", " "), f"model.across = {model.across!r}"
     elif choice.model == "section":
-        state, why = section_state(section_strip(geometry).width, estimate.along_x + estimate.metric,
+        closing = 2.0 * math.pi / geometry.length if geometry.shape == "ring" else 0.0  # the ring is bent anyway
+        state, why = section_state(section_strip(geometry).width, estimate.along_x + estimate.metric + closing,
                                    geometry.thickness.minimum())
     return Discretisation(size=size, size_across=size_across, cells_per_ply=cells, degree=degree,
                           quadrature_degree=quadrature, cell=model.cell, fidelity=model.fidelity,
@@ -153,7 +157,7 @@ def _shell(scene: Scene, level: Level, estimate, choice) -> Discretisation:
     own round-off window then bounds the size (``checks.check_shell_window``)."""
     model, geometry = scene.model, scene.geometry
     radians_per_cell = SHELL_RADIANS_PER_CELL[model.fidelity]
-    strip = geometry.shape == "rectangle" and estimate.case in ("cylindrical", "flat")
+    strip = geometry.is_strip and estimate.case in ("cylindrical", "flat")
     if strip:
         size, rate = geometry.length / level.cells_min, estimate.along_x + estimate.metric
     else:
@@ -210,11 +214,14 @@ def dofs_estimate(scene: Scene, disc: Discretisation) -> int:
         # gmsh's triangles: about 2.3 per size², and degree² / 2 nodes each
         return int(3 * disc.degree**2 / 2.0 * 2.3 * geometry.area() / disc.size**2)
     share = 0.5 if disc.model == "half" else 1.0
+    if disc.model == "section" and geometry.shape == "ring":  # closed: as many nodes as cells round it
+        nx = ring_cells(geometry.length, disc.size)
+        return 2 * disc.degree * nx * (disc.degree * layers + 1)
     if disc.model == "section":
         nx = len(section_strip(geometry).nodes(disc.size)) - 1
         return 2 * (disc.degree * nx + 1) * (disc.degree * layers + 1)
     nx = nx_of(geometry, disc)
-    if geometry.shape == "rectangle" and disc.cell == "hexahedron":
+    if geometry.is_strip and disc.cell == "hexahedron":
         ny = max(1, math.ceil(share * geometry.width / (disc.size_across or disc.size) - 1e-9))
         return 3 * (disc.degree * nx + 1) * (disc.degree * ny + 1) * (disc.degree * layers + 1)
     # gmsh's subdivided quads: about 2 per size² (measured on disks and sectors), triangles about as many.

@@ -20,6 +20,8 @@ from .director import director_vectors, in_plane_angle, tilt_and_twist
 
 ORDER = ("section", "half", "3d")  # cheapest first (the shell: for films more slender than these resolve)
 MIRROR = np.diag([1.0, -1.0, 1.0])
+RING_SECTION_ONLY = ("geometry.shape = 'ring': a ring is modelled by its x–z section for now (kind = 'section' or "
+                     "'auto'; the 3D and shell rings are not built yet)")
 
 
 @dataclass(frozen=True)
@@ -46,7 +48,7 @@ def _temperatures(scene: Scene) -> np.ndarray:
 def _sample_points(scene: Scene, count: int = 9) -> np.ndarray:
     """(x, y) points over the outline's bounding box (the director needs no point inside)."""
     g = scene.geometry
-    if g.shape == "rectangle":
+    if g.is_strip:
         xs, ys = np.linspace(0.0, g.length, count), np.linspace(-g.width / 2, g.width / 2, count)
     elif g.shape == "polygon":
         v = np.array(g.vertices)
@@ -80,9 +82,9 @@ def _mirror_symmetric(vertices) -> bool:
 def section_eligibility(scene: Scene) -> Eligibility:
     failed = []
     g = scene.geometry
-    if g.shape not in ("rectangle", "polygon"):
-        failed.append(f"geometry.shape is {g.shape!r}: the section needs a rectangle, or a polygon mirror-symmetric "
-                      "about the x axis")
+    if g.shape not in ("rectangle", "polygon", "ring"):
+        failed.append(f"geometry.shape is {g.shape!r}: the section needs a rectangle, a ring, or a polygon "
+                      "mirror-symmetric about the x axis")
     elif g.shape == "polygon" and not _mirror_symmetric(g.vertices):
         failed.append("geometry.vertices are not mirror-symmetric about the x axis (y → −y): the section stands for "
                       "a film that curls about y alike across its width, which a skewed outline (a parallelogram) "
@@ -120,6 +122,8 @@ def section_eligibility(scene: Scene) -> Eligibility:
 def half_eligibility(scene: Scene) -> Eligibility:
     failed = []
     g = scene.geometry
+    if g.shape == "ring":
+        failed.append(RING_SECTION_ONLY)
     if g.shape == "sector":
         failed.append("geometry.shape 'sector' (from 0° to its angle) is not symmetric about y = 0")
     elif g.shape == "polygon" and not _mirror_symmetric(g.vertices):
@@ -149,6 +153,8 @@ def shell_eligibility(scene: Scene) -> Eligibility:
     """What the shell (``fem.shell_problem``) holds: a quasi-static film under a uniform temperature programme,
     with nothing but its supports holding it."""
     failed = []
+    if scene.geometry.shape == "ring":
+        failed.append(RING_SECTION_ONLY)
     if scene.dynamics is not None:
         failed.append("[dynamics]: the shell has no inertia yet (the 3D model has)")
     if scene.gravity is not None:
@@ -178,6 +184,8 @@ def choose(scene: Scene) -> Choice:
     checks = (section_eligibility(scene), half_eligibility(scene))
     by_name = {c.model: c for c in checks}
     kind = scene.model.kind
+    if kind == "3d" and scene.geometry.shape == "ring":
+        raise SceneError("model.kind", f"'3d' does not hold this scene: {RING_SECTION_ONLY}")
     if kind == "3d":
         return Choice("3d", "model.kind = '3d'", checks)
     if kind == "shell":

@@ -60,7 +60,7 @@ def inside(geometry: Geometry, xy: np.ndarray) -> np.ndarray:
     """Mask of the points inside the outline (boundary included)."""
     x, y = xy[:, 0], xy[:, 1]
     eps = 1e-9 * max(1.0, float(np.abs(xy).max()))
-    if geometry.shape == "rectangle":
+    if geometry.is_strip:
         return (x >= -eps) & (x <= geometry.length + eps) & (np.abs(y) <= 0.5 * geometry.width + eps)
     r = np.hypot(x, y)
     if geometry.shape == "disk":
@@ -79,8 +79,8 @@ def inside(geometry: Geometry, xy: np.ndarray) -> np.ndarray:
 
 
 def bounding_box(geometry: Geometry) -> tuple[float, float, float, float]:
-    """(x_min, x_max, y_min, y_max) of the outline."""
-    if geometry.shape == "rectangle":
+    """(x_min, x_max, y_min, y_max) of the outline (a ring's: its flat strip's)."""
+    if geometry.is_strip:
         return (0.0, geometry.length, -0.5 * geometry.width, 0.5 * geometry.width)
     if geometry.shape == "polygon":
         v = np.array(geometry.vertices)
@@ -156,7 +156,7 @@ def curvature_estimate(scene: Scene) -> CurvatureEstimate:
     bending = largest_principal > ONE_AXIS * scale  # round-off aside
     largest_principal = largest_principal if bending else 0.0
     patterned = metric > ONE_AXIS * max(largest_principal, 1e-300)
-    cylindrical = (geometry.shape == "rectangle" and not patterned and bending
+    cylindrical = (geometry.is_strip and not patterned and bending
                    and off_axis <= CROSS_BENDING * largest_principal)
     if not bending and metric == 0.0:
         case, reason = "flat", "no natural curvature: the director does not vary through the thickness or in the plane"

@@ -67,7 +67,7 @@ def section_strip(geometry) -> SectionStrip:
     A polygon's cut length is the sum over its edges of ± their y at x (+ along the outline's upper side,
     − along its lower): each edge adds a linear function over its x-range, accumulated over the slabs
     between the vertices' x in n log n (a 20 000-vertex outline in milliseconds)."""
-    if geometry.shape == "rectangle":
+    if geometry.is_strip:  # a ring's strip, closed
         w = geometry.width
         return SectionStrip(0.0, geometry.length, w, ((0.0, geometry.length, w, w),))
     p = np.asarray(geometry.vertices, dtype=float)

@@ -143,6 +143,9 @@ class Centerline:
         self.thickness = h
         self.s = t * np.linalg.norm(end - start)
         self.length = float(self.s[-1])
+        # A ring's default centerline runs from the joint round to it: a closed loop.
+        ring = getattr(self.kin, "ring", None)
+        self.loop = ring.length if ring is not None and np.isclose(self.length, ring.length) else None
         layers = []
         # Faces nudged inside by a relative 1e-9 so that every point lies in a cell.
         for zeta in (1e-9, 0.5, 1.0 - 1e-9):
@@ -184,16 +187,21 @@ def centerline_shape(s: np.ndarray, bottom: np.ndarray, middle: np.ndarray, top:
                            mean_curvature=total / float(s[-1] - s[0]), tip=middle[-1].copy())
 
 
-def centerline_self_contact(shape: CenterlineShape, thickness: np.ndarray) -> bool:
+def centerline_self_contact(shape: CenterlineShape, thickness: np.ndarray, loop: float | None = None) -> bool:
     """True when two parts of the deformed mid-line more than half a turn apart come closer than their
     mean thickness: the rolled film then passes through itself (the model has no self-contact).
 
     ``thickness`` is h at the centerline points. The half-turn condition keeps neighbouring points of
-    the same coil out of the comparison.
+    the same coil out of the comparison. A closed centerline (a ring's, of length ``loop``) has its two ends
+    together: there, parts more than two thicknesses apart along the loop (either way round) are compared.
     """
     points = shape.position
-    angle = point_angles(shape.tangent_angle)
-    apart = np.abs(angle[:, None] - angle[None, :]) > np.pi
+    if loop is not None:
+        along = np.abs(shape.s[:, None] - shape.s[None, :])
+        apart = np.minimum(along, loop - along) > 2.0 * thickness.max()
+    else:
+        angle = point_angles(shape.tangent_angle)
+        apart = np.abs(angle[:, None] - angle[None, :]) > np.pi
     distance = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
     touching = distance < 0.5 * (thickness[:, None] + thickness[None, :])
     return bool(np.any(apart & touching))

@@ -104,7 +104,8 @@ class SelfContact:
 
     def on_step(self, run: RunState) -> None:
         result = run.result
-        if result.self_intersection is None and centerline_self_contact(result.shape, self.centerline.thickness):
+        if result.self_intersection is None and centerline_self_contact(result.shape, self.centerline.thickness,
+                                                                         self.centerline.loop):
             result.self_intersection = run.problem.temperature
             logger.warning("the film passes through itself at T = %.4g °C: the model has no self-contact, so "
                            "the shape beyond this point is not physical", run.problem.temperature)

@@ -367,12 +367,13 @@ class SectionFrames:
         x = np.linspace(start, start + length, problem.disc.degree * cells_along + 1)
         zeta = np.array(self.LEVELS)
         X, Z = np.meshgrid(x, zeta, indexing="ij")  # (along, levels)
-        H = geometry.thickness.evaluate(X, 0.0 * X)
+        H = problem.thickness.evaluate(X, 0.0 * X)
         self.shape = X.shape
         inside = 1e-6  # relative: points on the faces, nudged into the cells (a picture needs no more)
         points = np.column_stack([np.clip(X.ravel(), start + inside * length, start + (1 - inside) * length),
                                   np.zeros(X.size), np.clip(Z.ravel(), inside, 1 - inside) * H.ravel()])
         self.nodes = PointEvaluator(problem.mesh, problem.kin.mesh_points(points))
+        self.points = points
         centres = 0.25 * (points.reshape(*self.shape, 3)[:-1, :-1] + points.reshape(*self.shape, 3)[1:, :-1]
                           + points.reshape(*self.shape, 3)[:-1, 1:] + points.reshape(*self.shape, 3)[1:, 1:])
         self.centres = PointEvaluator(problem.mesh, problem.kin.mesh_points(centres.reshape(-1, 3)))
@@ -389,7 +390,7 @@ class SectionFrames:
 
     def write(self, temperature: float, cell_fields: dict) -> None:
         kin = self.problem.kin
-        u = kin.displacements(self.nodes(self.problem.u))
+        u = kin.displaced(self.nodes, self.problem.u, self.points)  # a ring's: from its flat strip
         rows = len(self.rows)
         data = {name: np.tile(self.centres(f)[:, 0], rows - 1) for name, f in cell_fields.items()}
         if self.comm.rank == 0:

@@ -130,7 +130,7 @@ def standard_observers(run: RunState, out, monitor, keep_shapes: bool, restart, 
     the checkpoints, as the scene asks for them; ``run.centerline`` and ``run.surface`` (the mid-surface for the
     final fit) are set on the way."""
     problem, scene = run.problem, run.problem.scene
-    kin, mesh, thickness = problem.kin, problem.mesh, scene.geometry.thickness
+    kin, mesh, thickness = problem.kin, problem.mesh, problem.thickness
     start, end = scene.output.centerline or scene.geometry.default_centerline()
     centerline = run.centerline = Centerline(mesh, thickness, start, end, scene.output.centerline_points, kin)
     # The section is a strip: its centerline says it all. Other models also get their mid-surface fitted.

@@ -10,6 +10,10 @@ import numpy as np
 from .errors import point, positive, require
 
 MIN_CORNER_ANGLE = 0.1  # degrees: a polygon's sharpest corner (gmsh cannot mesh a spike much thinner)
+# A ring's largest bending strain of closing, π h / L at its faces, that St Venant–Kirchhoff's small-strain law
+# still holds (its stress departs from the linear law's by about half the strain: 1 % here).
+MAX_CLOSING_STRAIN = 0.02
+SHAPES = ("rectangle", "polygon", "disk", "sector", "ring")
 
 
 @dataclass(frozen=True)
@@ -65,6 +69,10 @@ class Thickness:
         return self.value if self.kind == "uniform" else min(
             (self.start, self.end) if self.kind == "linear" else (self.inner, self.outer))
 
+    def maximum(self) -> float:
+        return self.value if self.kind == "uniform" else max(
+            (self.start, self.end) if self.kind == "linear" else (self.inner, self.outer))
+
 
 @dataclass(frozen=True)
 class Geometry:
@@ -75,16 +83,22 @@ class Geometry:
     radius: float = 10.0
     angle: float = 90.0
     thickness: Thickness = field(default_factory=Thickness)
+    bottom: float | None = None  # ring: the arc length from the joint of the point on the plate (None: length/2)
+    joint: str = "bonded"  # ring: how its ends are joined
 
     def __post_init__(self):
         p = "geometry"
-        require(self.shape in ("rectangle", "polygon", "disk", "sector"), f"{p}.shape",
-                 f"expected 'rectangle', 'polygon', 'disk' or 'sector', got {self.shape!r}")
+        require(self.shape in SHAPES, f"{p}.shape",
+                f"expected 'rectangle', 'polygon', 'disk', 'sector' or 'ring', got {self.shape!r}")
         require(self.shape == "polygon" or not self.vertices, f"{p}.vertices",
                 f"only a polygon has vertices: expected shape = 'polygon', or no vertices for a {self.shape}")
-        if self.shape == "rectangle":
+        require(self.shape == "ring" or self.bottom is None, f"{p}.bottom",
+                f"only a ring has a bottom point: expected shape = 'ring', or no bottom for a {self.shape}")
+        if self.shape in ("rectangle", "ring"):
             positive(self.length, f"{p}.length")
             positive(self.width, f"{p}.width")
+        if self.shape == "ring":
+            self._check_ring()
         elif self.shape == "polygon":
             require(len(self.vertices) >= 3, f"{p}.vertices", "expected at least three [x, y] vertices")
             require(abs(_polygon_area(self.vertices)) > 0, f"{p}.vertices", "expected a polygon of non-zero area")
@@ -102,13 +116,38 @@ class Geometry:
                          f"expected an angle in (0, 360) degrees, got {self.angle!r}")
         require(isinstance(self.thickness, Thickness), f"{p}.thickness", "expected a Thickness")
 
+    def _check_ring(self) -> None:
+        p = "geometry"
+        if self.bottom is None:
+            object.__setattr__(self, "bottom", 0.5 * self.length)
+        require(isinstance(self.bottom, (int, float)) and 0.0 <= self.bottom < self.length, f"{p}.bottom",
+                f"expected an arc length from the joint in [0, length) = [0, {self.length:g}) mm, got {self.bottom!r}")
+        require(self.joint == "bonded", f"{p}.joint", f"expected 'bonded' (the only joint for now), got {self.joint!r}")
+        t = self.thickness
+        require(t.kind in ("uniform", "linear"), f"{p}.thickness.kind",
+                f"a ring's thickness is uniform or linear along its strip, got {t.kind!r}")
+        if t.kind == "linear":
+            require(t.start_point[1] == t.end_point[1], f"{p}.thickness.to",
+                    "a ring's thickness varies along its strip (x) only: expected 'from' and 'to' at the same y")
+        strain = math.pi * t.maximum() / self.length
+        require(strain <= MAX_CLOSING_STRAIN, f"{p}.length", f"a ring of length {self.length:g} mm closes with a "
+                f"bending strain of π h / L = {100 * strain:.3g} % at the faces of its thickest part, beyond the "
+                f"small-strain model's {100 * MAX_CLOSING_STRAIN:g} %: expected a length of at least "
+                f"{math.pi * t.maximum() / MAX_CLOSING_STRAIN:.4g} mm (R/h ≥ {1 / (2 * MAX_CLOSING_STRAIN):g}), "
+                "or a thinner film")
+
+    @property
+    def is_strip(self) -> bool:
+        """A rectangle, or a ring (a rectangle closed on itself): x along the strip, y across it."""
+        return self.shape in ("rectangle", "ring")
+
     def mesh_key(self) -> dict:
         """What the thickness-fraction mesh depends on (not the thickness)."""
         return {"shape": self.shape, "length": self.length, "width": self.width,
                 "vertices": [list(v) for v in self.vertices], "radius": self.radius, "angle": self.angle}
 
     def area(self) -> float:
-        if self.shape == "rectangle":
+        if self.is_strip:
             return self.length * self.width
         if self.shape == "polygon":
             return abs(_polygon_area(self.vertices))
@@ -118,7 +157,7 @@ class Geometry:
 
     def in_plane_extent(self) -> float:
         """Smallest in-plane dimension: the scale fidelity sizes refer to."""
-        if self.shape == "rectangle":
+        if self.is_strip:
             return min(self.length, self.width)
         if self.shape == "polygon":
             xs = [v[0] for v in self.vertices]
@@ -127,7 +166,7 @@ class Geometry:
         return self.radius
 
     def default_centerline(self) -> tuple[tuple[float, float], tuple[float, float]]:
-        if self.shape == "rectangle":
+        if self.is_strip:  # a ring's from the joint round to it
             return ((0.0, 0.0), (self.length, 0.0))
         if self.shape == "polygon":
             # Along x at mid-height, between the outline's first and last crossings of that line (a skewed
@@ -235,7 +274,9 @@ def _polygon_area(vertices) -> float:
     return 0.5 * sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(vertices, vertices[1:] + vertices[:1]))
 
 
-def thickness_from_value(value, path: str) -> Thickness:
+def thickness_from_value(value, path: str, along: float | None = None) -> Thickness:
+    """The thickness a scene gives (``along``: a ring's strip length, its linear taper's default ``from`` and
+    ``to`` the strip's ends)."""
     from .schema import field_name, read_scalars  # it imports this module's dataclasses
 
     if isinstance(value, (int, float)) and not isinstance(value, bool):
@@ -247,8 +288,11 @@ def thickness_from_value(value, path: str) -> Thickness:
     for key in ("from", "to", "center"):
         if key in value:
             kwargs[field_name(section, key)] = point(value[key], f"{path}.{key}")
-    required = {"uniform": ("value",), "linear": ("start", "end", "from", "to"),
-                "radial": ("inner", "outer", "radius")}.get(kind, ())
+    if along is not None and kind == "linear":
+        kwargs.setdefault("start_point", (0.0, 0.0))
+        kwargs.setdefault("end_point", (float(along), 0.0))
+    linear = ("start", "end") if along is not None else ("start", "end", "from", "to")
+    required = {"uniform": ("value",), "linear": linear, "radial": ("inner", "outer", "radius")}.get(kind, ())
     for key in required:
         require(key in value, f"{path}.{key}", f"required for kind = {kind!r}")
     return Thickness(kind=kind, **kwargs)
@@ -263,5 +307,7 @@ def geometry_from_dict(data: dict) -> Geometry:
         require(isinstance(data["vertices"], list), f"{p}.vertices", "expected a list of [x, y]")
         kwargs["vertices"] = tuple(point(v, f"{p}.vertices[{i}]") for i, v in enumerate(data["vertices"]))
     require("thickness" in data, f"{p}.thickness", "required: a number (mm) or a thickness table")
-    kwargs["thickness"] = thickness_from_value(data["thickness"], f"{p}.thickness")
+    ring = kwargs.get("shape") == "ring"
+    kwargs["thickness"] = thickness_from_value(data["thickness"], f"{p}.thickness",
+                                               along=kwargs.get("length", Geometry.length) if ring else None)
     return Geometry(**kwargs)

@@ -89,10 +89,10 @@ class Director:
 
 @dataclass(frozen=True)
 class Supports:
-    clamp: str = "x-min"
+    clamp: str | None = None  # None: the scene's default, "x-min" (a ring: "none", it has no end to clamp)
 
     def __post_init__(self):
-        require(self.clamp in ("x-min", "x-max", "x-both", "none"), "supports.clamp",
+        require(self.clamp is None or self.clamp in ("x-min", "x-max", "x-both", "none"), "supports.clamp",
                  f"expected 'x-min', 'x-max', 'x-both' or 'none', got {self.clamp!r}")
 
 
@@ -247,6 +247,12 @@ class Scene:
 
     def __post_init__(self):
         require(isinstance(self.name, str) and self.name.strip() != "", "name", "expected a non-empty string")
+        ring = self.geometry.shape == "ring"
+        if self.supports.clamp is None:  # a strip scene becomes a ring by its shape alone
+            object.__setattr__(self, "supports", replace(self.supports, clamp="none" if ring else "x-min"))
+        if ring:
+            require(self.supports.clamp == "none", "supports.clamp", f"a ring has no end to clamp: expected "
+                    f"'none' (the default for a ring), got {self.supports.clamp!r}")
         if self.dynamics is not None:
             require(self.temperature.kind != "uniform" or self.temperature.start == self.temperature.end,
                     "temperature", "with [dynamics], the temperature is a function of time: expected kind = "

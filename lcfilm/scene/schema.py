@@ -88,12 +88,16 @@ SECTIONS: tuple[Section, ...] = (
         _k("dynamics", _TABLE, "", "inertia and time steps; absent: quasi-static. See [dynamics]"),
     ), "Keys at the top of the file, outside any section; every other key belongs to one of these sections."),
     Section("geometry", Geometry, (
-        _k("shape", _STRING, "", "the outline: rectangle, polygon, disk or sector"),
-        _k("length", _NUMBER, "mm", "rectangle: x runs from 0 to length"),
-        _k("width", _NUMBER, "mm", "rectangle: y runs from -width/2 to width/2"),
+        _k("shape", _STRING, "", "the outline: rectangle, polygon, disk or sector; or ring (a strip closed on itself)"),
+        _k("length", _NUMBER, "mm", "rectangle: x runs from 0 to length; ring: the strip's length, its circumference"),
+        _k("width", _NUMBER, "mm", "rectangle and ring: y runs from -width/2 to width/2"),
         _k("vertices", "list of [x, y]", "mm", "polygon: its corners in order (at least three, no edges crossing)"),
         _k("radius", _NUMBER, "mm", "disk and sector: the radius (centre, or apex, at the origin)"),
         _k("angle", _NUMBER, "degrees", "sector: its opening angle from the x axis, in (0, 360)"),
+        _k("bottom", _NUMBER, "mm", "ring: the arc length from the joint of the point placed on the plate, in "
+           "[0, length) (default: length / 2)"),
+        _k("joint", _STRING, "", "ring: how its thick end (x = 0) joins its thin end (x = length), the bottom face "
+           "continuous: bonded (the only joint for now)"),
         _k("thickness", "number or table", "mm", "h(x, y): a number (uniform) or a table, see [geometry.thickness]",
            required=True),
     ), "The film's reference outline in the plane z = 0, and its thickness."),
@@ -193,7 +197,8 @@ SECTIONS: tuple[Section, ...] = (
        "the run), usually inline: `plate = { time = [0, 4, 5], value = [72, 72, 90] }`; `plate` is then its "
        "first value."),
     Section("supports", Supports, (
-        _k("clamp", _STRING, "", "x-min, x-max, x-both or none (none: only rigid motion is removed)"),
+        _k("clamp", _STRING, "", "x-min, x-max, x-both or none (none: only rigid motion is removed); default "
+           "x-min, a ring's none"),
     ), "How the film is held."),
     Section("model", Model, (
         _k("fidelity", _STRING, "", "fast, balanced or accurate: the defaults of the keys below"),
