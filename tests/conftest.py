@@ -37,11 +37,11 @@ def mpirun(ranks: int) -> list[str]:
     return [launcher, "--allow-run-as-root", "--oversubscribe", "-n", str(ranks)]
 
 
-def script_on_ranks(script: str, out: Path, ranks: int = 2) -> dict:
+def script_on_ranks(script: str, out: Path, ranks: int = 2, args: list[str] = ()) -> dict:
     """Run a test module as a script under mpirun (its ``__main__`` writes a JSON record to ``out``, rank 0) and
     return the record. Python's own copy of the environment: the one MPI's initialisation in this process has
     added to would make the launcher fail."""
-    done = subprocess.run(mpirun(ranks) + [sys.executable, script, str(out)], capture_output=True, text=True,
+    done = subprocess.run(mpirun(ranks) + [sys.executable, script, str(out), *args], capture_output=True, text=True,
                           timeout=900, env=dict(os.environ))
     assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
     return json.loads(Path(out).read_text())

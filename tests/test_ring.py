@@ -38,21 +38,27 @@ def sag(result) -> dict:
             "contact_force": last["contact_force"], "completed": result.completed, "dofs": result.dofs}
 
 
-@pytest.fixture(scope="module")
-def resting():
-    case = elastic_ring()
-    return case, solve(case.scene)
+# The section at 0.5 mm cells (63 round the ring, measured converged: 0.25 mm gives the same to 1e-4), the 3D
+# film at its default cells (24 round it, 6 048 DOFs).
+MODELS = {"section": {"size": 0.5}, "3d": {"kind": "3d"}}
+
+
+@pytest.fixture(scope="module", params=sorted(MODELS))
+def resting(request):
+    case = elastic_ring(**MODELS[request.param])
+    return case, solve(case.scene), request.param
 
 
 def test_the_ring_map_and_its_inverse_agree():
     """Flat points (s, z) to the ring's polygon and back, across the joint; the lowest corner on z = 0."""
-    ring = RingMap(length=30.0, mean_thickness=0.02, bottom=7.0, cells=40)
+    ring = RingMap(length=30.0, mean_thickness=0.02, bottom=7.0, cells=40, before=10)
     s = np.array([0.0, 0.3, 7.0, 14.99, 29.9])
     z = np.array([0.0, 0.01, 0.02, 0.005, 0.015])
     back = ring.to_strip(*ring.to_ring(s, z).T)
     assert np.allclose(back, np.column_stack([s, z]), atol=1e-12)
-    corners = ring.to_ring(np.arange(40) * 0.75, np.zeros(40))
+    corners = ring.to_ring(ring.corners, np.zeros(40))
     assert corners[:, 1].min() == pytest.approx(0.0, abs=1e-12)
+    assert corners[10] == pytest.approx([7.0, 0.0], abs=1e-12)  # the point on the plate is a corner
     # The joint's two sides are one point; a cell's own side of it is kept with near_s.
     assert np.allclose(ring.to_ring(np.array([0.0]), np.array([0.01])), ring.to_ring(np.array([30.0]),
                                                                                      np.array([0.01])))
@@ -60,11 +66,13 @@ def test_the_ring_map_and_its_inverse_agree():
         pytest.approx(30.0)
 
 
-def test_closing_a_strip_stores_its_bending_energy():
+@pytest.mark.parametrize("kind", ["section", "3d"])
+def test_closing_a_strip_stores_its_bending_energy(kind):
     """A free uniform ring, unloaded: after the settling solve its energy is that of bending the straight strip to
-    the radius L/2π, 2π² B / L (ν = 0; measured −2e-5 from it: St Venant–Kirchhoff's membrane correction is
-    O((h/R)²) = 1e-4). Its centerline is closed (one turn) and is not taken for self-contact."""
-    case = elastic_ring(resting=False)
+    the radius L/2π, 2π² B / L (ν = 0; measured −1e-5 (section) and −2e-5 (3D) from it: St Venant–Kirchhoff's
+    membrane correction is O((h/R)²) = 1e-4). Its centerline is closed (one turn) and is not taken for
+    self-contact."""
+    case = elastic_ring(resting=False, kind=kind)
     result = solve(case.scene)
     assert result.completed, result.message
     assert result.steps[-1]["energy"] == pytest.approx(case.closing_energy, rel=1e-3)
@@ -74,9 +82,10 @@ def test_closing_a_strip_stores_its_bending_energy():
 
 def test_a_ring_resting_on_the_plate_sags_as_roark_says(resting):
     """q R³ / B = 0.007 (R = 5 mm, h = 50 µm): the vertical diameter shortens by (π²/4 − 2) q R⁴ / B and the
-    horizontal grows by 0.4292 q R⁴ / B, within the issue's 3 % (measured −0.4 % and −1.1 %: the plate's
-    contact patch, 0.13 mm, is not Roark's point). The plate carries the weight."""
-    case, result = resting
+    horizontal grows by 0.4292 q R⁴ / B, within the issue's 3 % (measured: section +1.1 % and −0.7 %, 3D −0.4 %
+    and −1.1 % at its 24 cells, +1.0 % and −0.7 % at 40; the plate's contact patch is not Roark's point). The
+    plate carries the weight."""
+    case, result, _ = resting
     assert result.completed, result.message
     assert case.load_ratio < 0.01
     record = sag(result)
@@ -107,7 +116,7 @@ def test_a_ring_scene_reads_and_refuses_what_a_ring_cannot_be(tmp_path):
     with pytest.raises(SceneError, match="model.kind"):
         from lcfilm.plan.fidelity import resolve
 
-        resolve(replace(Scene(geometry=ring), model=replace(Scene().model, kind="3d")))
+        resolve(replace(Scene(geometry=ring), model=replace(Scene().model, kind="half")))
     # TOML: a linear taper's from and to default to the strip's ends.
     path = tmp_path / "ring.toml"
     path.write_text('[geometry]\nshape = "ring"\nlength = 30.0\nwidth = 3.0\n'
@@ -118,14 +127,15 @@ def test_a_ring_scene_reads_and_refuses_what_a_ring_cannot_be(tmp_path):
 
 @pytest.mark.mpi
 def test_a_resting_ring_sags_the_same_on_two_ranks(resting, tmp_path):
-    parallel = script_on_ranks(__file__, tmp_path / "resting.json")
-    serial = sag(resting[1])
+    case, result, kind = resting
+    parallel = script_on_ranks(__file__, tmp_path / "resting.json", args=[kind])
+    serial = sag(result)
     assert parallel["completed"] and parallel["dofs"] == serial["dofs"]
     for key in ("vertical", "horizontal", "contact_force"):
         assert parallel[key] == pytest.approx(serial[key], rel=1e-6)
 
 
-if __name__ == "__main__":  # under mpirun: the resting ring, written by rank 0
-    record = sag(solve(elastic_ring().scene))
+if __name__ == "__main__":  # under mpirun: the resting ring of a model, written by rank 0
+    record = sag(solve(elastic_ring(**MODELS[sys.argv[2]]).scene))
     if MPI.COMM_WORLD.rank == 0:
         Path(sys.argv[1]).write_text(json.dumps(record))

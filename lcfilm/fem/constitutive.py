@@ -47,6 +47,8 @@ class ConstitutiveModel:
     stress (``fem.forms``), at the temperature of the step's start.
     """
 
+    rates_written_out = True  # ∂S/∂T at fixed strain is stress(e, N, rates) − C : ε*' (fem.forms)
+
     def __init__(self, fields, across: str | None = None):
         f = self.fields = fields.functions
         self.N = fields.N

@@ -64,8 +64,8 @@ def _temperature_derivative(law: ConstitutiveModel, residual, elastic_strain, H,
     """∂R/∂T in the current configuration, for arc-length continuation: the residual's derivative along the
     moduli's and eigenstrains' temperature rates (per ply, from the material's tables) at fixed u. The
     stress is linear in the moduli and in ε*, so without a completion it is written out; through the
-    section's completion UFL takes the derivative."""
-    if law.across is not None:
+    section's completion, or a ring's pull-back (``fem.ring``), UFL takes the derivative."""
+    if law.across is not None or not law.rates_written_out:
         fields = law.fields
         return sum(ufl.derivative(residual, fields[name], fields[f"{name}_rate"]) for name in MATERIAL_FIELDS)
     return ufl.inner(stress(elastic_strain, law.N, *law.rates) - law.stress(law.eigenstrain_rate),

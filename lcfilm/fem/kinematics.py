@@ -164,17 +164,19 @@ KINEMATICS = {"3d": Solid(), "half": Solid(name="half", mirror=True), "section":
 
 def kinematics(name: str, disc=None, geometry=None):
     """The kinematics of a model kind ("3d", "half" or "section"); the section's as its discretisation
-    (``plan.fidelity.Discretisation``) and the outline say."""
+    (``plan.fidelity.Discretisation``) and the outline say, a ring's round the ring (``fem.ring``)."""
+    if disc is not None and geometry.shape == "ring":
+        from ..plan.ring import RingMap
+        from .ring import RingSection, RingSolid
+
+        if name == "section":
+            return RingSection(across=disc.section_state or "plane stress", ring=RingMap.of(geometry, disc.size))
+        return RingSolid(ring=RingMap.of(geometry, disc.size))
     if name != "section" or disc is None:
         return KINEMATICS[name]
     from ..plan.section import section_strip
 
     across = disc.section_state or "plane stress"
-    if geometry.shape == "ring":
-        from ..plan.ring import RingMap
-        from .ring import RingSection
-
-        return RingSection(across=across, ring=RingMap.of(geometry, disc.size))
     strip = section_strip(geometry) if geometry.shape != "rectangle" else None
     return Section(across=across, strip=strip)
 

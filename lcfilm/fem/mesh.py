@@ -240,8 +240,10 @@ def extrude(points: np.ndarray, cells: np.ndarray, levels: np.ndarray, cell: str
 
 def build_mesh(spec: MeshSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> FilmMesh:
     """Build (or load the cached planar mesh of) the film and map it to the physical thickness."""
+    if spec.geometry.shape == "ring":
+        return _ring_mesh(spec, comm)
     if spec.model == "section":
-        return _ring_mesh(spec, comm) if spec.geometry.shape == "ring" else _section_mesh(spec, comm)
+        return _section_mesh(spec, comm)
     made = on_rank_zero(lambda: _cached_planar(spec), comm)  # a meshing failure reaches every rank
     if spec.model == "shell":  # the flat bottom face: triangles in (x, y)
         points, cells = made if comm.rank == 0 else (np.zeros((0, 2)), np.zeros((0, 3), dtype=np.int64))
@@ -295,33 +297,49 @@ def _section_mesh(spec: MeshSpec, comm: MPI.Comm) -> FilmMesh:
 
 
 def _ring_mesh(spec: MeshSpec, comm: MPI.Comm) -> FilmMesh:
-    """A ring's x–z section: the strip's structured quadrilaterals in (s, ζ), closed on themselves (the last column
-    of cells shares the first one's nodes), mapped to z = ζ h(s) and then round the ring (``plan.ring.RingMap``).
+    """A ring's mesh: the strip's structured cells in (s, [y,] ζ), closed on themselves (the last column of cells
+    shares the first one's nodes), mapped to z = ζ h(s) and then round the ring (``plan.ring.RingMap``):
+    quadrilaterals in the x–z plane for the section, hexahedra with the width along y in 3D.
 
     The joint's nodes (s = 0 ≡ L) take the thin end's heights, so the thin end's face is bonded whole to the
     thick end's lower part and the first cells rise from the thin end's thickness to the thick end's: the step
-    becomes a ramp one cell long. The polygon's vertices sit out by ``chord_scale``, so that each cell's sides
-    are as long as the strip's cells (its closing strain exact, not a chord's)."""
+    becomes a ramp one cell long. The cells' corners lie on the circles of their heights; the point on the
+    plate is one of them."""
     from ..plan.ring import RingMap
 
+    if spec.model == "3d" and spec.cell != "hexahedron":
+        raise SceneError("model.cell", f"a 3D ring is meshed with hexahedra: expected 'hexahedron', got {spec.cell!r}")
     ring = RingMap.of(spec.geometry, spec.size)
-    n = ring.cells
-    levels = layer_fractions(spec)
-    along = np.arange(n) * spec.geometry.length / n
-    x = np.zeros((0, 2))
-    cells = np.zeros((0, 4), dtype=np.int64)
+    n, levels = ring.cells, layer_fractions(spec)
+    section = spec.model == "section"
+    across = np.array([0.0]) if section else np.linspace(
+        -0.5 * spec.geometry.width, 0.5 * spec.geometry.width,
+        max(1, math.ceil(spec.geometry.width / (spec.size_across or spec.size) - 1e-9)) + 1)
+    rows = len(across)
+    x = np.zeros((0, 2 if section else 3))
+    cells = np.zeros((0, 4 if section else 8), dtype=np.int64)
     if comm.rank == 0:
-        x = np.column_stack([np.tile(along, len(levels)), np.repeat(levels, n)])
-        i, k = np.meshgrid(np.arange(n), np.arange(len(levels) - 1), indexing="ij")
-        here, there = (k * n + i).ravel(), (k * n + (i + 1) % n).ravel()
-        cells = np.column_stack([here, there, here + n, there + n])  # tensor-product order
-    mesh = _compat.create_mesh(comm, cells, x, "quadrilateral")
-    ply_tags = _ply_tags(mesh, spec, axis=1)
+        s, y, zeta = np.meshgrid(ring.corners, across, levels, indexing="ij")
+        x = np.column_stack([s.ravel(), zeta.ravel()] if section else [s.ravel(), y.ravel(), zeta.ravel()])
+
+        def node(i, j, k):
+            return ((i % n) * rows + j) * len(levels) + k
+
+        i, j, k = (a.ravel() for a in np.meshgrid(np.arange(n), np.arange(max(rows - 1, 1)), np.arange(len(levels) - 1),
+                                                  indexing="ij"))
+        if section:  # tensor-product order over (s, ζ)
+            cells = np.column_stack([node(i, 0, k), node(i + 1, 0, k), node(i, 0, k + 1), node(i + 1, 0, k + 1)])
+        else:  # … over (s, y, ζ)
+            cells = np.column_stack([node(i + a, j + b, k + c) for c in (0, 1) for b in (0, 1) for a in (0, 1)])
+    mesh = _compat.create_mesh(comm, cells, x, "quadrilateral" if section else "hexahedron")
+    axis = 1 if section else 2
+    ply_tags = _ply_tags(mesh, spec, axis=axis)
     geometry = mesh.geometry.x
     s = geometry[:, 0].copy()
     geometry[:, 0] = np.where(s <= 1e-9 * spec.geometry.length, spec.geometry.length, s)  # the joint: the thin end
-    apply_thickness(mesh, spec, axis=1)
-    geometry[:, :2] = ring.to_ring(s, geometry[:, 1])
+    apply_thickness(mesh, spec, axis=axis)
+    xz = ring.to_ring(s, geometry[:, axis])
+    geometry[:, 0], geometry[:, axis] = xz[:, 0], xz[:, 1]
     return FilmMesh(mesh=mesh, ply_tags=ply_tags, spec=spec)
 
 

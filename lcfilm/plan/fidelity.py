@@ -34,7 +34,7 @@ from .checks import check_model_limits, check_shell_window
 from .laminate import uniform_through_thickness
 from .models import choose, shell_eligibility
 from .resolution import curvature_estimate, outline_span
-from .ring import ring_cells
+from .ring import RingMap
 from .section import section_state, section_strip
 
 
@@ -101,13 +101,13 @@ def resolve(scene: Scene) -> Discretisation:
 
     size_across = None
     strip = estimate.case in ("cylindrical", "flat")
+    # A ring also bends by its closing, 2π over its length, before the film's own bending.
+    closing = 2.0 * math.pi / geometry.length if geometry.shape == "ring" else 0.0
     if choice.model == "section":
-        # A ring's section also bends by its closing, 2π over its length, before the film's own bending.
-        closing = 2.0 * math.pi / geometry.length if geometry.shape == "ring" else 0.0
         size = model.size or limited(section_strip(geometry).length / level.cells_min,
                                      estimate.along_x + estimate.metric + closing)
     elif geometry.is_strip and strip:
-        size = model.size or limited(geometry.length / level.cells_min, estimate.along_x + estimate.metric)
+        size = model.size or limited(geometry.length / level.cells_min, estimate.along_x + estimate.metric + closing)
         size_across = model.size_across or min(max(size, geometry.width / level.cells_across_width), geometry.width)
     elif geometry.is_strip:  # bending across the width too: each direction from its own curvature
         size = model.size or limited(geometry.length / level.cells_outline, estimate.along_x + estimate.metric)
@@ -138,7 +138,6 @@ def resolve(scene: Scene) -> Discretisation:
     if choice.model == "section" and model.across != "auto":
         state, why = model.across.replace("-", " "), f"model.across = {model.across!r}"
     elif choice.model == "section":
-        closing = 2.0 * math.pi / geometry.length if geometry.shape == "ring" else 0.0  # the ring is bent anyway
         state, why = section_state(section_strip(geometry).width, estimate.along_x + estimate.metric + closing,
                                    geometry.thickness.minimum())
     return Discretisation(size=size, size_across=size_across, cells_per_ply=cells, degree=degree,
@@ -215,7 +214,7 @@ def dofs_estimate(scene: Scene, disc: Discretisation) -> int:
         return int(3 * disc.degree**2 / 2.0 * 2.3 * geometry.area() / disc.size**2)
     share = 0.5 if disc.model == "half" else 1.0
     if disc.model == "section" and geometry.shape == "ring":  # closed: as many nodes as cells round it
-        nx = ring_cells(geometry.length, disc.size)
+        nx = RingMap.of(geometry, disc.size).cells
         return 2 * disc.degree * nx * (disc.degree * layers + 1)
     if disc.model == "section":
         nx = len(section_strip(geometry).nodes(disc.size)) - 1
@@ -223,7 +222,10 @@ def dofs_estimate(scene: Scene, disc: Discretisation) -> int:
     nx = nx_of(geometry, disc)
     if geometry.is_strip and disc.cell == "hexahedron":
         ny = max(1, math.ceil(share * geometry.width / (disc.size_across or disc.size) - 1e-9))
-        return 3 * (disc.degree * nx + 1) * (disc.degree * ny + 1) * (disc.degree * layers + 1)
+        # A ring is closed: as many nodes round it as cells.
+        along = disc.degree * RingMap.of(geometry, disc.size).cells if geometry.shape == "ring" else \
+            disc.degree * nx + 1
+        return 3 * along * (disc.degree * ny + 1) * (disc.degree * layers + 1)
     # gmsh's subdivided quads: about 2 per size² (measured on disks and sectors), triangles about as many.
     cells_2d = 2.0 * share * geometry.area() / disc.size**2
     return int(3 * cells_2d * disc.degree**2 * (disc.degree * layers + 1))

@@ -20,8 +20,8 @@ from .director import director_vectors, in_plane_angle, tilt_and_twist
 
 ORDER = ("section", "half", "3d")  # cheapest first (the shell: for films more slender than these resolve)
 MIRROR = np.diag([1.0, -1.0, 1.0])
-RING_SECTION_ONLY = ("geometry.shape = 'ring': a ring is modelled by its x–z section for now (kind = 'section' or "
-                     "'auto'; the 3D and shell rings are not built yet)")
+RING_MODELS = ("geometry.shape = 'ring': a ring is modelled by its x–z section or as a 3D film (the half and "
+                     "the shell rings are not built yet)")
 
 
 @dataclass(frozen=True)
@@ -123,7 +123,7 @@ def half_eligibility(scene: Scene) -> Eligibility:
     failed = []
     g = scene.geometry
     if g.shape == "ring":
-        failed.append(RING_SECTION_ONLY)
+        failed.append(RING_MODELS)
     if g.shape == "sector":
         failed.append("geometry.shape 'sector' (from 0° to its angle) is not symmetric about y = 0")
     elif g.shape == "polygon" and not _mirror_symmetric(g.vertices):
@@ -154,7 +154,7 @@ def shell_eligibility(scene: Scene) -> Eligibility:
     with nothing but its supports holding it."""
     failed = []
     if scene.geometry.shape == "ring":
-        failed.append(RING_SECTION_ONLY)
+        failed.append(RING_MODELS)
     if scene.dynamics is not None:
         failed.append("[dynamics]: the shell has no inertia yet (the 3D model has)")
     if scene.gravity is not None:
@@ -184,8 +184,6 @@ def choose(scene: Scene) -> Choice:
     checks = (section_eligibility(scene), half_eligibility(scene))
     by_name = {c.model: c for c in checks}
     kind = scene.model.kind
-    if kind == "3d" and scene.geometry.shape == "ring":
-        raise SceneError("model.kind", f"'3d' does not hold this scene: {RING_SECTION_ONLY}")
     if kind == "3d":
         return Choice("3d", "model.kind = '3d'", checks)
     if kind == "shell":

@@ -23,22 +23,39 @@ RING_CELLS_MIN = 24  # cells round a ring at least: its closing bends each by at
 @dataclass(frozen=True)
 class RingMap:
     """The closed ring of a strip of ``length`` L with mean thickness ``mean_thickness``, standing at the arc
-    length ``bottom``, as the section's mesh has it: a polygon of ``cells`` sides at every height (the cells'
-    corners at s_i = i L / n, out by ``chord_scale`` so that each side is as long as the strip's cell), points
-    between two corners on the straight line between them."""
+    length ``bottom``, as its mesh has it: a polygon at every height, its corners at the arc lengths ``corners``
+    on the circle of that height, points between two corners on the straight line between them. The joint and
+    the point on the plate are corners: ``before`` cells lie between them, the rest after."""
 
     length: float
     mean_thickness: float
     bottom: float
     cells: int
+    before: int = 0
+
+    def __post_init__(self):
+        if not (self.cells >= 3 and 0 <= self.before < self.cells and (self.before > 0) == (self.bottom > 0)):
+            raise ValueError(f"a ring's polygon needs at least 3 cells, {self.before} of them before its bottom "
+                             f"point (at {self.bottom}), got {self.cells}")
 
     @classmethod
     def of(cls, geometry, size: float) -> RingMap:
-        """The ring of a scene's geometry, meshed with cells of about ``size`` round it (``ring_cells``)."""
+        """The ring of a scene's geometry, meshed with cells of at most ``size`` round it (and at least
+        ``RING_CELLS_MIN`` of them), on either side of the point on the plate."""
         t = geometry.thickness
         mean = t.value if t.kind == "uniform" else 0.5 * (t.start + t.end)
-        return cls(length=geometry.length, mean_thickness=mean, bottom=geometry.bottom,
-                   cells=ring_cells(geometry.length, size))
+        size = min(size, geometry.length / RING_CELLS_MIN)
+        before = math.ceil(geometry.bottom / size - 1e-9) if geometry.bottom > 0 else 0
+        after = math.ceil((geometry.length - geometry.bottom) / size - 1e-9)
+        return cls(length=geometry.length, mean_thickness=mean, bottom=geometry.bottom, cells=before + after,
+                   before=before)
+
+    @property
+    def corners(self) -> np.ndarray:
+        """The polygon's corners' arc lengths from the joint (the joint first)."""
+        after = self.cells - self.before
+        return np.concatenate([np.linspace(0.0, self.bottom, self.before + 1)[:-1],
+                               np.linspace(self.bottom, self.length, after + 1)[:-1]])
 
     @property
     def neutral_radius(self) -> float:
@@ -52,17 +69,16 @@ class RingMap:
 
     @property
     def centre(self) -> tuple[float, float]:
-        """The ring's centre (x, z): above the point on the plate, at the height that puts the polygon's lowest
-        corner on z = 0 (the point itself, when it is a corner)."""
-        angles = (np.arange(self.cells) * self.spacing - self.bottom) / self.neutral_radius
-        return (self.bottom, chord_scale(self.cells) * self.outer_radius * float(np.cos(angles).max()))
+        """The ring's centre (x, z): above the point on the plate, which is on z = 0."""
+        return (self.bottom, self.outer_radius)
 
     @property
     def spacing(self) -> float:
-        return self.length / self.cells
+        """The first cell's length (the joint's ramp)."""
+        return float(self.corners[1])
 
     def thickness(self, strip) -> JointThickness:
-        """The strip's thickness (``scene.Thickness``) as the ring's section meshes it."""
+        """The strip's thickness (``scene.Thickness``) as the ring's mesh has it."""
         return JointThickness(strip, self.length, self.spacing)
 
     def _direction(self, s) -> np.ndarray:
@@ -70,35 +86,40 @@ class RingMap:
         a = (np.asarray(s, dtype=float) - self.bottom) / self.neutral_radius
         return np.column_stack([np.sin(a), -np.cos(a)])
 
+    def _side(self, s) -> tuple[np.ndarray, np.ndarray]:
+        """The polygon's side each arc length s is on: its first corner's index and arc length, and the next's."""
+        corners = np.append(self.corners, self.length)
+        i = np.clip(np.searchsorted(corners, np.mod(s, self.length), side="right") - 1, 0, self.cells - 1)
+        turns = np.floor(np.asarray(s, dtype=float) / self.length)
+        return corners[i] + turns * self.length, corners[i + 1] + turns * self.length
+
     def to_ring(self, s, z) -> np.ndarray:
         """Points (n, 2) in the ring's x–z plane of flat points (s, z)."""
         s, z = np.asarray(s, dtype=float), np.asarray(z, dtype=float)
-        i = np.floor(s / self.spacing)
-        t = (s / self.spacing - i)[:, None]
-        direction = (1.0 - t) * self._direction(i * self.spacing) + t * self._direction((i + 1) * self.spacing)
-        radius = chord_scale(self.cells) * (self.outer_radius - z)
-        return np.asarray(self.centre) + radius[:, None] * direction
+        first, second = self._side(s)
+        t = ((s - first) / (second - first))[:, None]
+        direction = (1.0 - t) * self._direction(first) + t * self._direction(second)
+        return np.asarray(self.centre) + (self.outer_radius - z)[:, None] * direction
 
     def to_strip(self, x, z, near_s=None) -> np.ndarray:
         """Flat points (n, 2) = (s, z) of ring points (x, z) (``to_ring``'s inverse): s in [0, L), or the branch
         nearest ``near_s`` (a cell's own side of the joint, where s = 0 and s = L meet)."""
         xc, zc = self.centre
         d = np.column_stack([np.asarray(x, dtype=float) - xc, np.asarray(z, dtype=float) - zc])
-        s = self.bottom + self.neutral_radius * np.arctan2(d[:, 0], -d[:, 1])
-        i = np.floor(np.round(s / self.spacing, 9))  # the corner before: the polygon's side the point is on
-        first, second = self._direction(i * self.spacing), self._direction((i + 1) * self.spacing)
-        cross_first = d[:, 0] * first[:, 1] - d[:, 1] * first[:, 0]
-        cross_second = d[:, 0] * second[:, 1] - d[:, 1] * second[:, 0]
-        t = np.clip(cross_first / (cross_first - cross_second), 0.0, 1.0)
-        direction = (1.0 - t)[:, None] * first + t[:, None] * second
-        radius = np.linalg.norm(d, axis=1) / np.linalg.norm(direction, axis=1)
-        s = (i + t) * self.spacing
+        on_circle = np.mod(self.bottom + self.neutral_radius * np.arctan2(d[:, 0], -d[:, 1]), self.length)
+        first, second = self._side(np.round(on_circle, 12))  # a corner: the side it starts
+        a, b = self._direction(first), self._direction(second)
+        cross_a = d[:, 0] * a[:, 1] - d[:, 1] * a[:, 0]
+        cross_b = d[:, 0] * b[:, 1] - d[:, 1] * b[:, 0]
+        t = np.clip(cross_a / (cross_a - cross_b), 0.0, 1.0)
+        radius = np.linalg.norm(d, axis=1) / np.linalg.norm((1.0 - t)[:, None] * a + t[:, None] * b, axis=1)
+        s = first + t * (second - first)
         if near_s is None:
             s = np.mod(s, self.length)
             s[np.isclose(s, self.length, rtol=0.0, atol=1e-12 * self.length)] = 0.0
         else:
             s = s + self.length * np.round((np.asarray(near_s, dtype=float) - s) / self.length)
-        return np.column_stack([s, self.outer_radius - radius / chord_scale(self.cells)])
+        return np.column_stack([s, self.outer_radius - radius])
 
 
 @dataclass(frozen=True)
@@ -129,15 +150,3 @@ class JointThickness:
 
     def maximum(self) -> float:
         return self.strip.maximum()
-
-
-def chord_scale(cells: int) -> float:
-    """How far out a regular polygon of ``cells`` sides puts its vertices so that each side is as long as the
-    circle's arc between them: (π/n) / sin(π/n). The closing strain is then exact in every cell."""
-    half = math.pi / cells
-    return half / math.sin(half)
-
-
-def ring_cells(length: float, size: float) -> int:
-    """Cells round a ring's section: its length over the cell size, at least ``RING_CELLS_MIN``."""
-    return max(RING_CELLS_MIN, math.ceil(length / size - 1e-9))

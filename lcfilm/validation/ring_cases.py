@@ -50,7 +50,7 @@ def elastic_ring(radius: float = 5.0, thickness: float = 0.05, width: float = 2.
                   geometry=Geometry(shape="ring", length=length, width=width,
                                     thickness=Thickness(kind="uniform", value=thickness), bottom=bottom),
                   director=Director(profile="uniform", tilt=0.0), material=material,
-                  temperature=Temperature(start=20.0, end=20.0), model=Model(kind="section", **model),
+                  temperature=Temperature(start=20.0, end=20.0), model=Model(**{"kind": "section", **model}),
                   output=Output(markers=markers), gravity=Gravity() if resting else None,
                   contact=Contact() if resting else None)
     return RingCase(scene=scene, radius=radius, bending_stiffness=modulus * width * thickness**3 / 12.0,
