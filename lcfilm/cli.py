@@ -115,7 +115,7 @@ def cmd_run(args) -> int:
             f"{result.resumed['wall_time_s']:.1f} s of the time above were spent before it")
     if result.motion is not None:
         m = result.motion
-        say(f"  motion: {m['classification']} ({m['reason']}); {m['cycles']} cycle(s), lift {m['lift_max_mm']:.3g} mm")
+        say(f"  motion: {m['classification']} ({m['reason']}); " + motion_headline(m))
     say(f"  results in {out}")
     if result.status == "interrupted":
         how = (f"continue with `lcfilm run --resume {out}`" if scene.dynamics is not None else
@@ -156,6 +156,16 @@ def cmd_plot(args) -> int:
     for path in on_rank_zero(lambda: plot(results)) or []:
         say(f"  wrote {path}")
     return 0
+
+
+def motion_headline(motion: dict) -> str:
+    """The headline numbers of a run's motion: a ring's travel, reversals and roll, another film's cycles and lift."""
+    if "travel_mm" in motion:
+        speeds = " / ".join("—" if v is None else f"{v:.3g}" for v in (motion["roll_forward_speed_mm_s"],
+                                                                         motion["roll_backward_speed_mm_s"]))
+        return (f"travel {motion['travel_mm']:.3g} mm (net {motion['net_travel_mm']:+.3g}), {motion['reversals']} "
+                f"reversal(s), rolled {motion['rotation_deg']:+.3g}°, forward / backward {speeds} mm/s")
+    return f"{motion['cycles']} cycle(s), lift {motion['lift_max_mm']:.3g} mm"
 
 
 def cmd_classify(args) -> int:
@@ -199,8 +209,8 @@ def cmd_classify(args) -> int:
         status = "still running, or killed"  # the summary of its start or a checkpoint, not the run's last word
     say(f"{summary.get('name', results.name)} ({status}, t = {steps[-1]['time']:.4g} s, "
         f"{len(steps) - 1} steps): {motion['classification']} ({motion['reason']})")
-    say(f"  {motion['cycles']} cycle(s); lift {motion['lift_max_mm']:.3g} mm; forward tip speed "
-        + ("—" if speed is None else f"{speed:.3g} mm/s") + "; swings (mm) "
+    say(f"  {motion_headline(motion)}; " + ("" if "travel_mm" in motion else "forward tip speed "
+        + ("—" if speed is None else f"{speed:.3g} mm/s; ")) + "swings (mm) "
         + " ".join(f"{w:+.2f}" for w in motion["swings_mm"]))
     pressure = motion.get("contact_center_range_mm")
     if pressure is not None:

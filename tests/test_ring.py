@@ -16,13 +16,16 @@ from mpi4py import MPI
 
 from lcfilm import solve
 from lcfilm.plan.ring import RingMap
-from lcfilm.scene import Geometry, Scene, SceneError, Supports, Thickness
+from lcfilm.post.motion import MotionCriteria, classify_ring
+from lcfilm.scene import Dynamics, Geometry, Scene, SceneError, Supports, Thickness
 from lcfilm.validation.ring_cases import HORIZONTAL, VERTICAL, elastic_ring
 
+WHEEL = Path(__file__).resolve().parents[1] / "demos" / "wheel" / "wheel.toml"
+
 try:
-    from conftest import script_on_ranks
+    from conftest import run_cli, script_on_ranks
 except ImportError:  # run as a script under mpirun
-    script_on_ranks = None
+    run_cli = script_on_ranks = None
 
 
 def diameters(markers) -> tuple[float, float]:
@@ -39,7 +42,7 @@ def sag(result) -> dict:
 
 
 # The section at 0.5 mm cells (63 round the ring, measured converged: 0.25 mm gives the same to 1e-4), the 3D
-# film at its default cells (24 round it, 6 048 DOFs).
+# film at its default cells (36 round it at balanced, 9 072 DOFs).
 MODELS = {"section": {"size": 0.5}, "3d": {"kind": "3d"}}
 
 
@@ -82,9 +85,9 @@ def test_closing_a_strip_stores_its_bending_energy(kind):
 
 def test_a_ring_resting_on_the_plate_sags_as_roark_says(resting):
     """q R³ / B = 0.007 (R = 5 mm, h = 50 µm): the vertical diameter shortens by (π²/4 − 2) q R⁴ / B and the
-    horizontal grows by 0.4292 q R⁴ / B, within the issue's 3 % (measured: section +1.1 % and −0.7 %, 3D −0.4 %
-    and −1.1 % at its 24 cells, +1.0 % and −0.7 % at 40; the plate's contact patch is not Roark's point). The
-    plate carries the weight."""
+    horizontal grows by 0.4292 q R⁴ / B, within the issue's 3 % (measured: section +1.1 % and −0.7 %, 3D +0.8 %
+    and −0.7 % at its 36 cells; the plate's contact patch is not Roark's point). The plate carries the
+    weight."""
     case, result, _ = resting
     assert result.completed, result.message
     assert case.load_ratio < 0.01
@@ -123,6 +126,70 @@ def test_a_ring_scene_reads_and_refuses_what_a_ring_cannot_be(tmp_path):
                     'thickness = { kind = "linear", start = 0.03, end = 0.015 }\n')
     scene = Scene.from_toml(path)
     assert scene.geometry.thickness.end_point == (30.0, 0.0) and scene.supports.clamp == "none"
+    # On the command line: exit 2, naming the key.
+    path.write_text(path.read_text() + '[supports]\nclamp = "x-min"\n')
+    done = run_cli("check", str(path))
+    assert done.returncode == 2 and "supports.clamp" in done.stderr, done.stderr
+
+
+def centre_drift(result) -> float:
+    """The largest distance (mm) of the ring's centre along x from where it started."""
+    x = np.array([step["ring"]["centre"][0] for step in result.steps])
+    return float(np.abs(x - x[0]).max())
+
+
+def test_a_uniform_ring_at_its_flat_temperature_stays_at_rest_on_the_plate():
+    """Settled on the plate (run.settle), then 1 s of time steps with friction 0.3 at its flat temperature: its
+    centre moves by less than 1 µm (measured: 3e-10 mm). The plate's Gauss points hold it between two of them;
+    on Lobatto's it rests on one, a faceted wheel on its vertex, and rolled off it by 0.1 of a cell (measured)."""
+    case = elastic_ring()
+    scene = replace(case.scene, dynamics=Dynamics(end_time=1.0, time_step=1e-3, max_step=0.02, rho_infinity=0.5),
+                    contact=replace(case.scene.contact, friction=0.3))
+    assert scene.contact.points == "gauss"  # a ring's default
+    result = solve(scene)
+    assert result.completed, result.message
+    assert result.settled["contact_force"] == pytest.approx(result.settled["weight"], rel=1e-6)
+    assert centre_drift(result) < 1e-3
+    assert result.motion["classification"] == "never lifted" and result.motion["reversals"] == 0
+    assert result.steps[-1]["kinetic_energy"] < 1e-12 * result.steps[-1]["energy"]
+
+
+def test_a_uniform_ring_on_the_heated_plate_picks_no_direction_unless_its_director_does():
+    """The wheel's film untapered, standing on the plate as the rule heats where it touches, for 0.1 s. With its
+    middle ply homeotropic, the film is mirror-symmetric about the contact and its centre drifts by round-off and
+    the solver's tolerances (measured 2e-5 mm; bound 1 µm). The wheel's own middle ply, tilted 45° in the x–z
+    plane, is not: heated, it shears the strip one way, and the ring moves ~100× more (measured 1.9 µm)."""
+    scene = Scene.from_toml(WHEEL, {"geometry.thickness": 0.0225, "geometry.bottom": 15.0,
+                                    "dynamics.end_time": 0.1})
+    plies = list(scene.layers)
+    assert plies[1].tilt == 45.0
+    plies[1] = replace(plies[1], tilt=90.0)
+    symmetric = solve(replace(scene, layers=tuple(plies)))
+    assert symmetric.completed, symmetric.message
+    assert symmetric.steps[-1]["temperature_max"] > 70.0  # the plate has heated the contact
+    assert centre_drift(symmetric) < 1e-3
+    tilted = solve(scene)
+    assert tilted.completed, tilted.message
+    assert centre_drift(tilted) > 10.0 * centre_drift(symmetric)
+
+
+def test_the_rolling_classification_reads_the_centre():
+    """A centre going 10 mm forward in 0.5 s, back 6 mm in 0.3 s and on 2 mm in 0.2 s: rolling, two reversals,
+    the forward and backward mean speeds, the net travel, and the turn from the joint's unwrapped angle."""
+    t = np.linspace(0.0, 1.0, 1001)
+    x = np.interp(t, [0.0, 0.5, 0.8, 1.0], [0.0, 10.0, 4.0, 6.0])
+    angle = np.degrees(x / 5.0 + np.pi) % 360.0 - 180.0  # a radius-5 ring, wrapped to (−180, 180]
+    centres = np.column_stack([x, np.zeros_like(x), np.full_like(x, 5.0)])
+    motion = classify_ring(t, centres, angle, np.zeros_like(t), MotionCriteria(swing=0.2, flat=1.0))
+    assert motion["classification"] == "rolling"
+    assert motion["reversals"] == 2 and motion["reversal_times_s"] == pytest.approx([0.5, 0.8], abs=2e-3)
+    assert motion["travel_mm"] == pytest.approx(10.0) and motion["net_travel_mm"] == pytest.approx(6.0)
+    assert motion["roll_forward_speed_mm_s"] == pytest.approx(15.0, rel=1e-3)  # (20 + 10) / 2 over the two
+    assert motion["roll_backward_speed_mm_s"] == pytest.approx(20.0, rel=1e-3)
+    assert motion["rotation_deg"] == pytest.approx(np.degrees(6.0 / 5.0), rel=1e-9)
+    still = classify_ring(t, np.zeros((len(t), 3)), np.zeros_like(t), np.zeros_like(t),
+                          MotionCriteria(swing=0.2, flat=1.0))
+    assert still["classification"] == "never lifted" and still["travel_mm"] == 0.0
 
 
 @pytest.mark.mpi

@@ -169,9 +169,11 @@ def kinematics(name: str, disc=None, geometry=None):
         from ..plan.ring import RingMap
         from .ring import RingSection, RingSolid
 
+        ring = RingMap.of(geometry, disc.size)
         if name == "section":
-            return RingSection(across=disc.section_state or "plane stress", ring=RingMap.of(geometry, disc.size))
-        return RingSolid(ring=RingMap.of(geometry, disc.size))
+            return RingSection(across=disc.section_state or "plane stress", ring=ring,
+                               contact_degree=disc.quadrature_degree)
+        return RingSolid(ring=ring, contact_degree=disc.quadrature_degree)
     if name != "section" or disc is None:
         return KINEMATICS[name]
     from ..plan.section import section_strip

@@ -64,15 +64,18 @@ class FilmNodes:
         return np.maximum(lowest - plane, 0.0)
 
     def contact_distances(self, midpoints: np.ndarray, plane: float, gap: float) -> np.ndarray | None:
-        """Each local cell's in-plane reference distance (mm) from the region where the film touches the
-        plate (its nodes within ``gap`` of it, or below, in the current state); None where none does. The
-        region is the touching nodes' neighbourhoods: a midpoint whose nearest node touches is at 0, others at
+        """Each local cell's in-plane reference distance (mm; a ring's along its strip) from the region where the
+        film touches the plate (its nodes within ``gap`` of it, or below, in the current state); None where none
+        does. The region is the touching nodes' neighbourhoods: a midpoint whose nearest node touches is at 0, others at
         their distance to the nearest touching node less that to their nearest node (a cell's half-width,
         about)."""
         owned, height = self.owned_heights()
         touching = np.vstack(self.comm.allgather(owned[height - plane <= gap, :2]))
         if len(touching) == 0:
             return None
+        ring = getattr(self.kin, "ring", None)
+        if ring is not None:  # a ring's distances run along its strip, across the joint either way
+            touching = np.vstack([touching + np.array([shift, 0.0]) for shift in (-ring.length, 0.0, ring.length)])
         to_region, _ = cKDTree(touching).query(midpoints[:, :2])
         to_nearest, _ = cKDTree(self.reference[:, :2]).query(midpoints[:, :2])
         return np.maximum(to_region - to_nearest, 0.0)

@@ -31,9 +31,10 @@ logger = logging.getLogger(__name__)
 
 class FilmProblem:
     """Fields and forms for one scene on one mesh. ``kin``: the model's kinematics (by default the one its
-    discretisation names: ``fem.kinematics``)."""
+    discretisation names: ``fem.kinematics``). ``dynamic_contact``: a static problem with the time steps'
+    contact law (``run.settle``: the start of a dynamic run)."""
 
-    def __init__(self, scene: Scene, film: FilmMesh, disc: Discretisation, kin=None):
+    def __init__(self, scene: Scene, film: FilmMesh, disc: Discretisation, kin=None, dynamic_contact: bool = False):
         self.scene, self.film, self.disc = scene, film, disc
         self.kin = kin if kin is not None else kinematics(disc.model, disc, scene.geometry)
         self.mesh = film.mesh
@@ -65,13 +66,13 @@ class FilmProblem:
         self.forms = elastic_forms(self.law, self.kin, self.u, self.u_base, v, du, self.dx, self.energy_factor)
 
         # The optional physics the scene asks for, then the supports.
-        self.terms = build_terms(scene, self._context(v, du))
+        self.terms = build_terms(scene, self._context(v, du, dynamic_contact))
         self.inertia = next((term for term in self.terms if term.name == "inertia"), None)
         add_terms(self.forms, self.terms, self.u, du)
         self.bcs = supports(scene, self.V, self.kin)
         self.quantities = FilmQuantities(self)
 
-    def _context(self, v, du) -> Context:
+    def _context(self, v, du, dynamic_contact: bool) -> Context:
         """What the terms are written on. Static loads start off (the flat, unloaded reference is step 0) and
         are ramped on by the run; a dynamic run has them from its first instant."""
         scene = self.scene
@@ -87,7 +88,7 @@ class FilmProblem:
                           energy_factor=self.energy_factor, density=self.material.density,
                           load_factor=self.load_factor, reference_thickness=scene.geometry.thickness.minimum(),
                           stiffness=stiffness, stress=self.law.completed_stress,
-                          grad=lambda w: displacement_gradient(self.kin, w))
+                          grad=lambda w: displacement_gradient(self.kin, w), dynamic_contact=dynamic_contact)
         if scene.dynamics is not None:
             context.u_previous = dolfinx.fem.Function(self.V, name="displacement_previous")
             context.alpha_f = alpha_parameters(scene.dynamics.rho_infinity)["alpha_f"]

@@ -97,20 +97,23 @@ class ClosedRing:
         return A * self.bind(mesh)["G"]
 
     def reference_state(self, u) -> None:
-        """The mesh's straight-sided cells round the circle: u takes each point to the circle of its flat
-        height (a taper's centre of mass aside, the closed ring), interpolated; the settling solve does the
-        rest. The lowest point sits 10⁻⁹ h̄ into the plane z = 0, so that a plate there holds the ring from the
-        first iteration (a point exactly on it may round off to either side)."""
+        """The mesh's straight-sided cells round the circle: u takes each point to the circle of its height above
+        the strip's local mid-thickness, radius R_n + h(s)/2 − z (a taper's mid-thickness then keeps its length
+        everywhere), interpolated; the settling solve does the rest. The lowest point sits a little into the plane
+        z = 0 (``plan.ring.RingMap.rest_depth``), so that a plate there holds the ring from the first
+        iteration."""
         from .. import _compat
 
         mesh = u.function_space.mesh
         flat = self.bind(mesh)["flat"]
         s, z = flat[0], flat[self.gdim - 1]
         a = (s - self.ring.bottom) / self.ring.neutral_radius
-        r = self.ring.outer_radius - z
+        ring = self.ring
+        r = ring.neutral_radius + 0.5 * ring.local_thickness(s) - z
         x = ufl.SpatialCoordinate(mesh)
         X, Z = (x[0], x[1]) if self.gdim == 2 else (x[0], x[2])
-        centre = self.ring.outer_radius - 1e-9 * self.ring.mean_thickness
+        lowest = ring.neutral_radius + 0.5 * float(np.max(ring.local_thickness(np.array([ring.bottom]))))
+        centre = lowest - ring.rest_depth(self.contact_degree)
         dx, dz = self.ring.bottom + r * ufl.sin(a) - X, centre - r * ufl.cos(a) - Z
         circle = ufl.as_vector([dx, dz] if self.gdim == 2 else [dx, 0.0, dz])
         _compat.interpolate_expression(u, _compat.compile_expression(circle, u.function_space))
@@ -128,6 +131,7 @@ class RingSection(ClosedRing, Section):
     """The section of a ring: mesh coordinates (X, Z) round the ring, its integrals per unit width."""
 
     ring: RingMap | None = None
+    contact_degree: int = 6  # the contact's quadrature degree (where its points are: reference_state)
     _bound: dict = field(default_factory=dict, compare=False, hash=False, repr=False)
 
     def energy_factor(self, geometry) -> float:
@@ -144,6 +148,7 @@ class RingSolid(ClosedRing, Solid):
     """The 3D ring: mesh coordinates (X, Y, Z), the ring round y, its width along y."""
 
     ring: RingMap | None = None
+    contact_degree: int = 6
     _bound: dict = field(default_factory=dict, compare=False, hash=False, repr=False)
 
     def rigid_constraints(self, bottom, top, across, in_plane_only: bool):

@@ -121,6 +121,8 @@ def resolve(scene: Scene) -> Discretisation:
         # benchmarks/results/shapes.md).
         cells = level.cells_outline * (2 if "metric" in estimate.case else 1)
         size = model.size or limited(outline_span(geometry) / cells, rate)
+    if geometry.shape == "ring" and not model.size:  # its contact patch and rolling, not only its bending
+        size = min(size, geometry.length / RING_CELLS[model.fidelity])
     if geometry.shape == "polygon" and choice.model != "section":  # the section meshes only x
         check_outline_edges(geometry, size)
     if scene.layers:
@@ -145,6 +147,10 @@ def resolve(scene: Scene) -> Discretisation:
                           curvature_estimate=estimate.largest, model=choice.model, model_reason=choice.reason,
                           resolution=estimate.describe(), section_state=state, section_state_reason=why)
 
+
+# Cells round a ring's section at each level: the closing alone needs few (24 cells of degree 3 hold its energy
+# to 1e-5), but the plate's contact patch and the rolling over it ask for more (tests/test_ring.py).
+RING_CELLS = {"fast": 24, "balanced": 36, "accurate": 48}
 
 # The shell's bending angle per cell at each level (degree 3, C⁰ interior penalty; benchmarks/shell.py).
 SHELL_RADIANS_PER_CELL = {"fast": 0.6, "balanced": 0.3, "accurate": 0.15}

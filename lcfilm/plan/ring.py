@@ -32,6 +32,7 @@ class RingMap:
     bottom: float
     cells: int
     before: int = 0
+    strip_thickness: object = None  # scene.Thickness: h(s) (None: the mean, uniform)
 
     def __post_init__(self):
         if not (self.cells >= 3 and 0 <= self.before < self.cells and (self.before > 0) == (self.bottom > 0)):
@@ -48,7 +49,7 @@ class RingMap:
         before = math.ceil(geometry.bottom / size - 1e-9) if geometry.bottom > 0 else 0
         after = math.ceil((geometry.length - geometry.bottom) / size - 1e-9)
         return cls(length=geometry.length, mean_thickness=mean, bottom=geometry.bottom, cells=before + after,
-                   before=before)
+                   before=before, strip_thickness=t)
 
     @property
     def corners(self) -> np.ndarray:
@@ -76,6 +77,32 @@ class RingMap:
     def spacing(self) -> float:
         """The first cell's length (the joint's ramp)."""
         return float(self.corners[1])
+
+    def local_thickness(self, s):
+        """h(s) of the strip (numpy, or UFL for a UFL s)."""
+        t = self.strip_thickness
+        if t is None or t.kind == "uniform":
+            return self.mean_thickness if t is None else t.value
+        (x0, _), (x1, _) = t.start_point, t.end_point
+        share = (s - x0) / (x1 - x0)
+        if isinstance(s, np.ndarray) or np.isscalar(s):
+            share = np.clip(share, 0.0, 1.0)
+        else:
+            import ufl
+
+            share = ufl.min_value(ufl.max_value(share, 0.0), 1.0)
+        return t.start + (t.end - t.start) * share
+
+    def rest_depth(self, quadrature_degree: int) -> float:
+        """How far the ring's lowest point starts into the plate: twice the height of the plate's nearest contact
+        points above it (Gauss points of the facets beside it, at ``quadrature_degree``), and the contact's
+        smoothing, 10⁻³ h̄, so that the plate holds the ring from the first iteration of its settling solve (a
+        point exactly on the plate may round off to either side; one above it is not held)."""
+        first = 0.5 * (1.0 + float(np.polynomial.legendre.leggauss((quadrature_degree + 2) // 2)[0][0]))
+        corners = np.append(self.corners, self.length)
+        k = self.before
+        beside = max(corners[k + 1] - corners[k], corners[k] - corners[k - 1] if k > 0 else corners[-1] - corners[-2])
+        return (first * beside) ** 2 / self.outer_radius + 1e-3 * self.mean_thickness
 
     def thickness(self, strip) -> JointThickness:
         """The strip's thickness (``scene.Thickness``) as the ring's mesh has it."""

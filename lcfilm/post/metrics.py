@@ -207,6 +207,19 @@ def centerline_self_contact(shape: CenterlineShape, thickness: np.ndarray, loop:
     return bool(np.any(apart & touching))
 
 
+def ring_state(shape: CenterlineShape, thickness: np.ndarray) -> dict:
+    """Where a ring is, from its closed mid-line (from the joint round to it): its centre (the mean of the
+    points, the repeated joint left out), the joint's angle about +y from the centre (degrees from +z towards
+    +x: it grows as the ring rolls towards +x), the arc length of its lowest point (where it touches a plate)
+    and that point's bottom face's height (``thickness`` at the points)."""
+    points = shape.position[:-1]
+    centre = points.mean(axis=0)
+    joint = shape.position[0] - centre
+    lowest = int(np.argmin(points[:, 2]))
+    return {"centre": centre.tolist(), "angle_deg": float(np.degrees(np.arctan2(joint[0], joint[2]))),
+            "contact_s": float(shape.s[lowest]), "lowest_z": float(points[lowest, 2] - 0.5 * thickness[lowest])}
+
+
 def windowed_curvature(shape: CenterlineShape, s: np.ndarray, window: float) -> np.ndarray:
     """(θ(s + w) − θ(s − w)) / 2w: mean curvature over a window, insensitive to the kinks of C0 elements."""
     s_mid = 0.5 * (shape.s[1:] + shape.s[:-1])

@@ -252,6 +252,65 @@ def classify(times, points, plane: float, thickness: float, criteria: MotionCrit
     }
 
 
+def classify_ring(times, centres, angles, lowest, criteria: MotionCriteria, finished: bool = True) -> dict:
+    """A ring on the plate, classified by how its centre moves (``times`` (n,) s, ``centres`` (n, 3) mm,
+    ``angles`` (n,) degrees: the joint's angle about +y, ``lowest`` (n,) mm: its lowest point's bottom face above
+    the plate). ``rolling`` when the centre travels by at least a swing, on or back and forth; otherwise at rest
+    (``never lifted``, its lowest point never rising by a swing, else ``at rest curled``) or, still moving at the
+    end of a run too short for it, ``unresolved``. Forward is +x; a reversal is a turn of the centre's x by at
+    least a swing (the zig-zag filter of ``turning_points``); the roll speeds are the mean speeds of the forward
+    and backward moves between reversals."""
+    t = np.asarray(times, dtype=float)
+    require(t.ndim == 1 and len(t) >= 2, "motion.times", f"expected at least two recorded times, got {t.shape}")
+    x = np.asarray(centres, dtype=float)[:, 0]
+    rotation = np.unwrap(np.radians(np.asarray(angles, dtype=float)))
+    turns = turning_points(x, criteria.swing)
+    moves = list(zip(turns, turns[1:]))
+
+    def mean_speed(forward: bool) -> float | None:
+        chosen = [(a, b) for a, b in moves if (x[b] > x[a]) == forward]
+        return float(np.mean([abs(x[b] - x[a]) / (t[b] - t[a]) for a, b in chosen])) if chosen else None
+
+    travel = float(np.ptp(x))
+    window_start = t[-1] - criteria.rest_window * (t[-1] - t[0])
+    last = min(max(int(np.searchsorted(t, window_start, side="right")) - 1, 0), len(t) - 2)
+    final_speed = float(np.max(np.abs(np.diff(x[last:])) / np.diff(t[last:])))
+    at_rest = finished and final_speed < criteria.rest_speed
+    lifted = float(np.max(lowest)) >= criteria.swing
+    reversals = max(len(turns) - 2, 0)
+    if travel >= criteria.swing:
+        kind, why = "rolling", (f"its centre travelled {travel:.3g} mm (at least a swing, {criteria.swing:.3g} mm), "
+                                f"with {reversals} reversal(s)")
+    elif at_rest:
+        kind = "at rest curled" if lifted else "never lifted"
+        why = (f"at rest: its centre moved by {travel:.3g} mm, under a swing ({criteria.swing:.3g} mm)"
+               + ("; it left the plate on the way" if lifted else ""))
+    else:
+        kind, why = "unresolved", (f"its centre moved by {travel:.3g} mm, under a swing, and "
+                                   + (f"still moves ({final_speed:.3g} mm/s) at the end: too short to classify"
+                                      if finished else "the run did not complete: no final state"))
+    return {
+        "classification": kind,
+        "reason": why,
+        "cycles": reversals // 2,  # back-and-forth cycles of the centre, not rocking cycles
+        "travel_mm": travel,
+        "net_travel_mm": float(x[-1] - x[0]),
+        "reversals": reversals,
+        "reversal_times_s": [float(t[i]) for i in turns[1:-1]],
+        "roll_forward_speed_mm_s": mean_speed(True),
+        "roll_backward_speed_mm_s": mean_speed(False),
+        "rotation_deg": float(np.degrees(rotation[-1] - rotation[0])),
+        "lift_max_mm": float(np.max(lowest)),  # its lowest point's bottom face above the plate: a hop
+        "forward_tip_speed_mm_s": None,  # a tip's rise: not a ring's
+        "turning_points_s": [float(t[i]) for i in turns],
+        "swings_mm": [float(x[b] - x[a]) for a, b in moves],  # the centre's moves along x between its turns
+        "final_speed_mm_s": final_speed,
+        "duration_s": float(t[-1] - t[0]),
+        "criteria": {"swing_mm": criteria.swing, "flat_mm": criteria.flat, "rest_speed_mm_s": criteria.rest_speed,
+                     "rest_window": criteria.rest_window},
+    }
+
+
 def motion_inputs(scene) -> dict | None:
     """What the classification reads from the scene (``None`` for a run that is not dynamic on a plate):
     written into ``summary.json`` so that a results directory is classified without its scene."""
@@ -259,8 +318,9 @@ def motion_inputs(scene) -> dict | None:
         return None
     thickness = scene.geometry.thickness.minimum()
     criteria = MotionCriteria.for_film(scene.geometry.area(), thickness)
-    return {"points": "markers" if scene.output.markers else "tip", "plane_mm": scene.contact.plane,
-            "thickness_mm": thickness, "criteria": dataclasses.asdict(criteria)}
+    points = "ring" if scene.geometry.shape == "ring" else "markers" if scene.output.markers else "tip"
+    return {"points": points, "plane_mm": scene.contact.plane, "thickness_mm": thickness,
+            "criteria": dataclasses.asdict(criteria)}
 
 
 def classify_steps(inputs: dict | None, steps: list[dict], finished: bool = True) -> dict | None:
@@ -269,6 +329,13 @@ def classify_steps(inputs: dict | None, steps: list[dict], finished: bool = True
     if inputs is None or len(steps) < 2:
         return None
     key = inputs["points"]
+    if key == "ring":  # classified by its centre (post.metrics.ring_state)
+        rings = [s["ring"] for s in steps]
+        motion = classify_ring([s["time"] for s in steps], [r["centre"] for r in rings],
+                               [r["angle_deg"] for r in rings], [r["lowest_z"] - inputs["plane_mm"] for r in rings],
+                               MotionCriteria(**inputs["criteria"]), finished)
+        motion["points"] = key
+        return motion
     centers = [s.get("contact_center") or (np.nan, np.nan) for s in steps]
     motion = classify([s["time"] for s in steps], [s[key] for s in steps], inputs["plane_mm"],
                       inputs["thickness_mm"], MotionCriteria(**inputs["criteria"]), finished,

@@ -170,8 +170,8 @@ def phase_picture(rows: dict[str, list[dict]], key: str, path: str | Path, title
 
 def sweep_picture(keys: list[str], values, rows: list[dict], name: str, path: str | Path) -> Path:
     """A sweep's picture (``lcfilm sweep``'s sweep.png): against the first of ``keys`` (its ``values``), the
-    motion class and the forward tip speed of films on a plate, or the final turns of static runs, from the
-    completed ``rows``; one line per combination of the other keys."""
+    motion class and the forward tip speed of films on a plate (a ring's travel), or the final turns of static
+    runs, from the completed ``rows``; one line per combination of the other keys."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -190,23 +190,25 @@ def sweep_picture(keys: list[str], values, rows: list[dict], name: str, path: st
         label = " ".join(f"{k}={to_text(record[k])}" for k in others)
         groups.setdefault(label, []).append(record)
     moving = any(r["motion"] for r in done)
-    panels = [("motion", "motion class"), ("forward_tip_speed_mm_s", "forward tip speed (mm/s)")] if moving \
-        else [("turns", "final turns")]
+    rolling = any(r.get("travel_mm") not in (None, "") for r in done)  # rings: how far the centre went
+    second = ("travel_mm", "centre's travel (mm)") if rolling else \
+        ("forward_tip_speed_mm_s", "forward tip speed (mm/s)")
+    panels = [("motion", "motion class"), second] if moving else [("turns", "final turns")]
     fig, axes = plt.subplots(1, len(panels), figsize=(6.2 * len(panels), 3.8), squeeze=False, sharex=True)
     classes = sorted({r["motion"] for r in done if r["motion"]})
-    for ax, (name, label) in zip(axes[0], panels):
+    for ax, (column, label) in zip(axes[0], panels):  # (``name`` is the sweep's, for the title)
         drawn = False
         for group, records in groups.items():
             records = sorted(records, key=x_of)
-            if name == "motion":
+            if column == "motion":
                 ys = [classes.index(r["motion"]) if r["motion"] else math.nan for r in records]
             else:
-                ys = [math.nan if r[name] is None else float(r[name]) for r in records]
+                ys = [math.nan if r[column] is None else float(r[column]) for r in records]
             drawn = drawn or any(not math.isnan(y) for y in ys)
-            ax.plot([x_of(r) for r in records], ys, "o-" if name != "motion" else "o", label=group or None)
+            ax.plot([x_of(r) for r in records], ys, "o-" if column != "motion" else "o", label=group or None)
         if not drawn:  # e.g. no forward tip speed: no run rocked through a cycle
             ax.text(0.5, 0.5, "none of the runs has one", transform=ax.transAxes, ha="center", va="center")
-        if name == "motion":
+        if column == "motion":
             ax.set_yticks(range(len(classes)))
             ax.set_yticklabels(classes)
             ax.set_ylim(-0.5, len(classes) - 0.5)

@@ -56,7 +56,11 @@ def penetration_warning(result: Result) -> None:
     if worst > PENETRATION_BOUND:
         # Measured on the hot-plate films: on Gauss points the deepest nodes are corners a film stands on (the
         # turned-over triangle's apex tip 1.1 h down); on Lobatto's, a contact line narrower than a cell.
-        if result.scene.contact.points == "gauss":
+        if result.scene.geometry.shape == "ring":
+            remedy = ("a ring rests on a line narrower than a cell, between two of the plate's points, and sinks "
+                      "between them: a higher fidelity (or model.size) or a stiffer contact.penalty are the things "
+                      "to try")
+        elif result.scene.contact.points == "gauss":
             remedy = ("the contact holds at the facets' interior points, so a corner the film stands on goes "
                       "through: contact.points = 'lobatto' holds the corners too; a higher fidelity or a stiffer "
                       "contact.penalty are the other things to try")

@@ -17,7 +17,7 @@ from typing import Any, Protocol
 
 from mpi4py import MPI
 
-from ..post.metrics import Centerline, CenterlineShape, Markers, centerline_self_contact
+from ..post.metrics import Centerline, CenterlineShape, Markers, centerline_self_contact, ring_state
 from ..solvers.energy import EnergyLedger
 from ..solvers.step_control import StepOutcome
 from . import checkpoint, stop
@@ -89,7 +89,10 @@ class History:
         result.shape = shape
         if self.keep_shapes:
             result.shapes.append(shape)
-        result.steps.append(step_record(len(result.steps), run.outcome, problem, shape, self.markers))
+        record = step_record(len(result.steps), run.outcome, problem, shape, self.markers)
+        if self.centerline.loop is not None:  # a ring: where it is and how far it has turned
+            record["ring"] = ring_state(shape, self.centerline.thickness)
+        result.steps.append(record)
         result.wall_time_s = run.elapsed()
 
     def close(self, run: RunState) -> None:

@@ -52,13 +52,17 @@ def _json_default(value):
     raise TypeError(f"cannot serialise {type(value).__name__}")
 
 
-def history_columns(markers: int) -> list[str]:
+RING_COLUMNS = ("ring_centre_x", "ring_centre_z", "ring_angle_deg", "contact_s")
+
+
+def history_columns(markers: int, ring: bool = False) -> list[str]:
     """history.csv's columns (DESIGN.md): the step, its time and temperatures, the tip, the markers, the
-    energies and the contact; a term the scene lacks contributes zeros."""
+    energies and the contact, and a ring's centre, the joint's angle about +y and the arc length from the
+    joint of its lowest point (``post.metrics.ring_state``); a term the scene lacks contributes zeros."""
     columns = ["step", "time", "temperature_min", "temperature_max", "tip_x", "tip_y", "tip_z"]
     columns += [f"m{i}_{axis}" for i in range(markers) for axis in "xyz"]
     return columns + ["kinetic_energy", "elastic_energy", "gravity_energy", "contact_force", "contact_area",
-                      "newton_iterations"]
+                      "newton_iterations"] + (list(RING_COLUMNS) if ring else [])
 
 
 def history_row(record: dict, markers: int) -> list:
@@ -70,6 +74,9 @@ def history_row(record: dict, markers: int) -> list:
         row += list(position)
     row += [record.get("kinetic_energy", 0.0), record["energy"], record.get("gravity_energy", 0.0),
             record.get("contact_force", 0.0), record.get("contact_area", 0.0), record["newton_iterations"]]
+    ring = record.get("ring")
+    if ring is not None:
+        row += [ring["centre"][0], ring["centre"][2], ring["angle_deg"], ring["contact_s"]]
     return row
 
 
@@ -84,6 +91,7 @@ class ResultsWriter:
         self.comm = comm
         self.root = comm.rank == 0
         self.markers = markers
+        self.ring = problem is not None and problem.scene.geometry.shape == "ring"
         self.resumed = resume_after
         self.run_record = run_record
         on_rank_zero(self._start, comm)
@@ -99,7 +107,7 @@ class ResultsWriter:
         elif self.run_record is not None:  # a resumed run's record, with the overrides it added (--set)
             write_json_atomic(self.directory / RUN_FILE, self.run_record)
         for name, header in (("centerline.csv", "step,temperature,s,x,y,z"),
-                             ("history.csv", ",".join(history_columns(self.markers)))):
+                             ("history.csv", ",".join(history_columns(self.markers, self.ring)))):
             path = self.directory / name
             if self.resumed is None:
                 path.write_text(header + "\n")

@@ -40,6 +40,8 @@ class Result:
     # killed process took after its last checkpoint, which the resumed one repeats). None in a checkpoint
     # written before lcfilm kept it; time_split is this process's alone.
     resumed: dict | None = None
+    # A dynamic run whose model starts from a static solve (a ring at rest on the plate: run.settle): what it took.
+    settled: dict | None = None
 
     @property
     def completed(self) -> bool:
@@ -62,5 +64,5 @@ class Result:
                 "self_intersection": self.self_intersection, "warnings": self.warnings,
                 "stability": self.stability, "dynamics": self.dynamics, "motion": self.motion,
                 "motion_inputs": motion_inputs(self.scene),
-                "time_split": self.time_split, "resumed": self.resumed, "steps": self.steps,
+                "time_split": self.time_split, "resumed": self.resumed, "settled": self.settled, "steps": self.steps,
                 "final": self.final}

@@ -33,6 +33,7 @@ from .observers import (
 )
 from .output import ResultsWriter
 from .result import Result
+from .settle import SettleFailed, settle
 from .stop import ResultsUnwritable, RunInterrupted, StopObserver
 
 logger = logging.getLogger(__name__)
@@ -61,6 +62,8 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     try:
         if run.restart is None:
             if scene.dynamics is not None:
+                if problem.kin.settles:  # a ring: closed and resting on the plate before the first instant
+                    result.settled = settle(problem, petsc_options)
                 run.stepper.initial_acceleration()  # loads on from the first instant; the film starts at rest
             run.step(None)  # the flat reference state, step 0
         else:
@@ -72,6 +75,8 @@ def solve(scene: Scene, out: str | Path | None = None, comm: MPI.Comm = MPI.COMM
     except RunInterrupted as stop:
         result.status, result.message = "interrupted", f"interrupted by {stop.signal_name} at step {run.index}, " \
             + where(problem)
+    except SettleFailed as error:  # nothing ran: the film could not be put at rest (a failed run, not a crash)
+        result.status, result.message = "failed", str(error)
     except ResultsUnwritable as error:
         result.status, result.message = "failed", f"stopped at step {run.index}: {error}"
         out = None  # no pictures into a directory that cannot be written

@@ -250,6 +250,10 @@ class Scene:
         ring = self.geometry.shape == "ring"
         if self.supports.clamp is None:  # a strip scene becomes a ring by its shape alone
             object.__setattr__(self, "supports", replace(self.supports, clamp="none" if ring else "x-min"))
+        if self.contact is not None and self.contact.points is None:
+            # A ring has no corners to hold, and it rests stably only between two of the plate's points: on one
+            # (a Lobatto point at a cell's corner) it is a faceted wheel on a vertex (fem.ring).
+            object.__setattr__(self, "contact", replace(self.contact, points="gauss" if ring else "lobatto"))
         if ring:
             require(self.supports.clamp == "none", "supports.clamp", f"a ring has no end to clamp: expected "
                     f"'none' (the default for a ring), got {self.supports.clamp!r}")

@@ -101,8 +101,12 @@ class TimeStepper:
 
     # ------------------------------------------------------------------ state
     def initial_acceleration(self) -> None:
-        """a_0 from M a_0 = −R(u_0) (gravity, contact, elastic forces at the start; zero on the supports)."""
+        """a_0 from M a_0 = −R(u_0) (gravity, contact, elastic forces at the start; zero on the supports). u_n is
+        u_0 there: the terms that act on the step's end (contact) read u_{n+1} from u and u_n, and a model whose
+        start is not the mesh (a ring's) has u_0 ≠ 0."""
         problem = self.problem
+        self.inertia.u_n.x.array[:] = problem.u.x.array
+        self.inertia.u_n.x.scatter_forward()
         mass = dolfinx.fem.form(self.inertia.mass_form())
         rhs_form = dolfinx.fem.form(problem.forms.static_residual)
         M = dolfinx.fem.petsc.assemble_matrix(mass, bcs=problem.bcs)

@@ -37,6 +37,7 @@ class Context:
     u_previous: Any = None
     alpha_f: float = 0.0
     time_step: Any = None  # dolfinx Constant, s (dynamics; set by the time stepper)
+    dynamic_contact: bool = False  # a static solve with the time steps' contact law (the start of a dynamic run)
 
     @property
     def u_end(self):

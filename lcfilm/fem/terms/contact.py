@@ -62,7 +62,10 @@ class PlateContact:
     def __init__(self, section, context: Context):
         self.c = context
         self.plane = float(section.plane)
-        self.smoothing = SMOOTHING * context.reference_thickness if context.u_previous is not None else 0.0
+        # The smooth ramp in time steps, and in the static start of a dynamic run (run.settle), so that it is at
+        # rest under the law the steps then use.
+        smooth = context.u_previous is not None or context.dynamic_contact
+        self.smoothing = SMOOTHING * context.reference_thickness if smooth else 0.0
         if section.penalty == "auto":
             self.penalty = AUTO_PENALTY * context.stiffness / context.reference_thickness
         else:
