@@ -118,5 +118,5 @@ if rank0:
 
 if rank0 and not FAST:
     written = lcfilm.post.pictures.render(output / "wheel_tapered", wanted=["last"], field="temperature", animate=True,
-                                          every=5)
+                                          size=(800, 600), every=5)
     print("wrote", written[-1])

@@ -69,6 +69,25 @@ def test_the_ring_map_and_its_inverse_agree():
         pytest.approx(30.0)
 
 
+def test_a_ring_reads_its_state_off_its_whole_mid_line(tmp_path):
+    """With an output centerline over part of the strip, each record still has the ring's state (its centre at
+    the circle's, its lowest point at geometry.bottom), and history.csv its columns in every row. A scene
+    without a ring's keys keeps the fingerprint its checkpoints hold (the ring's fields are left out of it)."""
+    from lcfilm.run.checkpoint import _describe
+
+    case = elastic_ring(resting=False)
+    scene = replace(case.scene, output=replace(case.scene.output, centerline=((2.0, 0.0), (20.0, 0.0))))
+    result = solve(scene, out=tmp_path / "ring")
+    ring = result.steps[-1]["ring"]
+    assert ring["centre"][0] == pytest.approx(scene.geometry.bottom, abs=1e-6)
+    assert ring["centre"][2] == pytest.approx(case.radius + 0.025, abs=1e-3)
+    assert ring["contact_s"] == pytest.approx(scene.geometry.bottom, abs=0.2)
+    rows = (tmp_path / "ring" / "history.csv").read_text().splitlines()
+    assert len({len(row.split(",")) for row in rows}) == 1 and "ring_centre_x" in rows[0]
+    assert " bottom=" not in _describe(Scene()) and " joint=" not in _describe(Scene())
+    assert " bottom=" in _describe(scene)
+
+
 @pytest.mark.parametrize("kind", ["section", "3d"])
 def test_closing_a_strip_stores_its_bending_energy(kind):
     """A free uniform ring, unloaded: after the settling solve its energy is that of bending the straight strip to

@@ -155,6 +155,7 @@ class ShellProblem:
 
     def __init__(self, scene: Scene, film: FilmMesh, disc: Discretisation):
         self.scene, self.film, self.disc = scene, film, disc
+        self.thickness = scene.geometry.thickness  # h(x, y) as the mesh has it (the outline's own)
         self.mesh = film.mesh
         self.comm: MPI.Comm = self.mesh.comm
         self.energy_factor = 1.0

@@ -73,9 +73,9 @@ def rigid_body_constraints(scene: Scene, V, kin, in_plane_only: bool = False) ->
     extent = scene.geometry.in_plane_extent()
     bottom = np.array([centre[0], 0.0 if kin.mirror else centre[1], 0.0])
     along_x = bottom + np.array([0.25 * extent, 0.0, 0.0])
+    across = bottom + np.array([0.0, 0.25 * extent, 0.0])
     if hasattr(kin, "rigid_targets"):  # a ring: the point on the plate, the one across from it, one beside it
         bottom, along_x, across = kin.rigid_targets(scene.geometry.width)
-    across = bottom + np.array([0.0, 0.25 * extent, 0.0])
     bcs = []
     block = kin.gdim
     for target, components in kin.rigid_constraints(bottom, along_x, across, in_plane_only):

@@ -44,7 +44,8 @@ class RingMap:
         """The ring of a scene's geometry, meshed with cells of at most ``size`` round it (and at least
         ``RING_CELLS_MIN`` of them), on either side of the point on the plate."""
         t = geometry.thickness
-        mean = t.value if t.kind == "uniform" else 0.5 * (t.start + t.end)
+        samples = np.linspace(0.0, geometry.length, 2001)
+        mean = t.value if t.kind == "uniform" else float(np.mean(t.evaluate(samples, np.zeros_like(samples))))
         size = min(size, geometry.length / RING_CELLS_MIN)
         before = math.ceil(geometry.bottom / size - 1e-9) if geometry.bottom > 0 else 0
         after = math.ceil((geometry.length - geometry.bottom) / size - 1e-9)
@@ -79,19 +80,20 @@ class RingMap:
         return float(self.corners[1])
 
     def local_thickness(self, s):
-        """h(s) of the strip (numpy, or UFL for a UFL s)."""
+        """h(s) as the mesh has it (``thickness``: the strip's, the joint's step a ramp over the first cell), for
+        numpy arrays or a UFL s (a ring's flat coordinate: s = 0 on the thick side of the joint, L on the thin
+        side, where both give the thin end's)."""
         t = self.strip_thickness
         if t is None or t.kind == "uniform":
             return self.mean_thickness if t is None else t.value
-        (x0, _), (x1, _) = t.start_point, t.end_point
-        share = (s - x0) / (x1 - x0)
-        if isinstance(s, np.ndarray) or np.isscalar(s):
-            share = np.clip(share, 0.0, 1.0)
-        else:
-            import ufl
+        if isinstance(s, np.ndarray):
+            return self.thickness(t).evaluate(s, np.zeros_like(s))
+        import ufl
 
-            share = ufl.min_value(ufl.max_value(share, 0.0), 1.0)
-        return t.start + (t.end - t.start) * share
+        (x0, _), (x1, _) = t.start_point, t.end_point
+        strip = t.start + (t.end - t.start) * ufl.min_value(ufl.max_value((s - x0) / (x1 - x0), 0.0), 1.0)
+        joint, after = (float(t.evaluate(np.array([v]), np.zeros(1))[0]) for v in (self.length, self.spacing))
+        return ufl.conditional(ufl.lt(s, self.spacing), joint + (after - joint) * s / self.spacing, strip)
 
     def rest_depth(self, quadrature_degree: int) -> float:
         """How far the ring's lowest point starts into the plate: twice the height of the plate's nearest contact

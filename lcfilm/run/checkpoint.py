@@ -34,6 +34,9 @@ OPTIONAL = ("heat", "contact_region")  # per local cell, where the scene has the
 
 
 EXTENSIBLE = {("Dynamics", "end_time")}  # (dataclass, field) a resumed run may change
+# Fields added since checkpoints were first written, left out at these values: the scenes that do not use them
+# keep the fingerprints their checkpoints hold (a ring's bottom is resolved, so it counts).
+LATER_FIELDS = {("Geometry", "bottom"): None, ("Geometry", "joint"): "bonded"}
 
 
 def scene_fingerprint(scene) -> str:
@@ -46,8 +49,12 @@ def scene_fingerprint(scene) -> str:
 def _describe(value) -> str:
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         kind = type(value).__name__
+        def counted(f) -> bool:
+            key = (kind, f.name)
+            return key not in EXTENSIBLE and not (key in LATER_FIELDS and getattr(value, f.name) == LATER_FIELDS[key])
+
         inner = ", ".join(f"{f.name}={_describe(getattr(value, f.name))}" for f in dataclasses.fields(value)
-                          if (kind, f.name) not in EXTENSIBLE)
+                          if counted(f))
         return f"{kind}({inner})"
     if isinstance(value, (tuple, list)):
         return "(" + ", ".join(_describe(v) for v in value) + ")"

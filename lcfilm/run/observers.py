@@ -78,10 +78,13 @@ class Observer(Protocol):
 class History:
     """Appends each step's record to ``result.steps``: temperature, time, Newton iterations, the centerline's
     turns, curvature and tip, the energies and the terms' integrals, the markers; and warns once when the
-    centerline passes through itself (the model has no self-contact)."""
+    centerline passes through itself (the model has no self-contact). ``loop``: a ring's whole mid-line, from
+    the joint round to it, whose ``ring`` state each record gets (``post.metrics.ring_state``)."""
 
-    def __init__(self, problem, centerline: Centerline, markers: Markers | None, keep_shapes: bool = False):
+    def __init__(self, problem, centerline: Centerline, markers: Markers | None, keep_shapes: bool = False,
+                 loop: Centerline | None = None):
         self.problem, self.centerline, self.markers, self.keep_shapes = problem, centerline, markers, keep_shapes
+        self.loop = loop
 
     def on_step(self, run: RunState) -> None:
         result, problem = run.result, self.problem
@@ -90,8 +93,9 @@ class History:
         if self.keep_shapes:
             result.shapes.append(shape)
         record = step_record(len(result.steps), run.outcome, problem, shape, self.markers)
-        if self.centerline.loop is not None:  # a ring: where it is and how far it has turned
-            record["ring"] = ring_state(shape, self.centerline.thickness)
+        if self.loop is not None:  # a ring: where it is and how far it has turned
+            whole = shape if self.loop is self.centerline else self.loop.shape(problem.u)
+            record["ring"] = ring_state(whole, self.loop.thickness)
         result.steps.append(record)
         result.wall_time_s = run.elapsed()
 

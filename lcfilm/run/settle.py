@@ -31,21 +31,29 @@ class SettleFailed(RuntimeError):
 def settle(problem: FilmProblem, petsc_options: dict | None = None) -> dict:
     """Set ``problem.u`` (a dynamic problem) to its static equilibrium at t = 0; return what was settled."""
     scene = problem.scene
-    start = problem.temperature
-    static_scene = replace(scene, dynamics=None, temperature=Temperature(start=start, end=start),
-                           contact=None if scene.contact is None else replace(scene.contact, friction=0.0))
+    # The programme's start, as the dynamic scene has it: the contact's penalty is scaled by the modulus there
+    # (fem.terms.contact), and the static start must rest under the same law. The temperatures set are the
+    # dynamic run's at t = 0 (below).
+    start = scene.temperature.start
+    # On the plate only with the weight that holds it there (a static free film needs both); otherwise the
+    # closing alone settles. Krylov Newton is for time steps.
+    on_plate = scene.contact is not None and scene.gravity is not None
+    solver = replace(scene.solver, newton="auto") if scene.solver.newton == "krylov" else scene.solver
+    static_scene = replace(scene, dynamics=None, temperature=Temperature(start=start, end=start), solver=solver,
+                           gravity=scene.gravity if on_plate else None,
+                           contact=replace(scene.contact, friction=0.0) if on_plate else None)
     tick = time.perf_counter()
     static = FilmProblem(static_scene, problem.film, problem.disc, kin=problem.kin, dynamic_contact=True)
     static.set_temperature(problem.thermal.state)  # a field at t = 0 as the dynamic run has it
     static.material.set_stress_temperature(problem.thermal.state)
     from .solve import force_scaled  # (solve imports this module)
 
-    solver = NewtonSolver(static, static_scene.solver, force_scaled(static, petsc_options))
+    newton = NewtonSolver(static, static_scene.solver, force_scaled(static, petsc_options))
     try:
         static.u.x.array[:] = problem.u.x.array
-        outcome = LoadRamp(static, solver, static_scene.solver).run()
+        outcome = LoadRamp(static, newton, static_scene.solver).run()
     finally:
-        solver.destroy()
+        newton.destroy()
     if not outcome.completed:
         raise SettleFailed(f"the film's starting state at rest did not settle: {outcome.message}")
     problem.u.x.array[:] = static.u.x.array

@@ -144,7 +144,10 @@ def standard_observers(run: RunState, out, monitor, keep_shapes: bool, restart, 
     dynamic = scene.dynamics is not None
     progress = Progress(0.0, scene.dynamics.end_time, run.tick, clock=True) if dynamic else \
         Progress(scene.temperature.start, scene.temperature.end, run.tick)
-    observers = [History(problem, centerline, markers, keep_shapes), progress, SelfContact(centerline)]
+    ring = getattr(kin, "ring", None)  # a ring's state is read off its whole mid-line, whatever the output's
+    loop = None if ring is None else centerline if centerline.loop is not None else Centerline(
+        mesh, thickness, (0.0, 0.0), (ring.length, 0.0), scene.output.centerline_points, kin)
+    observers = [History(problem, centerline, markers, keep_shapes, loop=loop), progress, SelfContact(centerline)]
     if monitor is not None:
         observers.append(StabilityRecorder(monitor))
     if out is not None:

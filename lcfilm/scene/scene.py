@@ -254,6 +254,9 @@ class Scene:
             # A ring has no corners to hold, and it rests stably only between two of the plate's points: on one
             # (a Lobatto point at a cell's corner) it is a faceted wheel on a vertex (fem.ring).
             object.__setattr__(self, "contact", replace(self.contact, points="gauss" if ring else "lobatto"))
+        if ring and self.contact is not None:
+            require(self.contact.plane == 0.0, "contact.plane", "a ring stands on the plane z = 0 (its point "
+                    f"geometry.bottom there): expected 0, got {self.contact.plane!r}")
         if ring:
             require(self.supports.clamp == "none", "supports.clamp", f"a ring has no end to clamp: expected "
                     f"'none' (the default for a ring), got {self.supports.clamp!r}")
