@@ -114,8 +114,10 @@ def cmd_run(args) -> int:
         say(f"  resumed from step {result.resumed['step']} (t = {result.resumed['time']:.6g} s); "
             f"{result.resumed['wall_time_s']:.1f} s of the time above were spent before it")
     if result.motion is not None:
+        from .post.motion import headline
+
         m = result.motion
-        say(f"  motion: {m['classification']} ({m['reason']}); " + motion_headline(m))
+        say(f"  motion: {m['classification']} ({m['reason']}); " + headline(m))
     say(f"  results in {out}")
     if result.status == "interrupted":
         how = (f"continue with `lcfilm run --resume {out}`" if scene.dynamics is not None else
@@ -158,23 +160,13 @@ def cmd_plot(args) -> int:
     return 0
 
 
-def motion_headline(motion: dict) -> str:
-    """The headline numbers of a run's motion: a ring's travel, reversals and roll, another film's cycles and lift."""
-    if "travel_mm" in motion:
-        speeds = " / ".join("—" if v is None else f"{v:.3g}" for v in (motion["roll_forward_speed_mm_s"],
-                                                                         motion["roll_backward_speed_mm_s"]))
-        return (f"travel {motion['travel_mm']:.3g} mm (net {motion['net_travel_mm']:+.3g}), {motion['reversals']} "
-                f"reversal(s), rolled {motion['rotation_deg']:+.3g}°, forward / backward {speeds} mm/s")
-    return f"{motion['cycles']} cycle(s), lift {motion['lift_max_mm']:.3g} mm"
-
-
 def cmd_classify(args) -> int:
     """The motion of a dynamic run on a plate, from its recorded steps (``post.records``): a finished run's
     (what its summary says), or one still running, stopped or killed, as far as it got (no final state then). The
     thresholds come from the scene file run.json names, read as it is now (a warning if it changed); a
     directory that ``lcfilm.solve(scene, out=DIR)`` wrote has no run.json, and its summary's
     ``motion_inputs`` (the thresholds the run was classified with) serve instead."""
-    from .post.motion import classify_steps, describe_motion
+    from .post.motion import classify_steps, describe_motion, headline
     from .post.records import read_steps
     from .run.directory import RUN_FILE, read_json
 
@@ -209,7 +201,7 @@ def cmd_classify(args) -> int:
         status = "still running, or killed"  # the summary of its start or a checkpoint, not the run's last word
     say(f"{summary.get('name', results.name)} ({status}, t = {steps[-1]['time']:.4g} s, "
         f"{len(steps) - 1} steps): {motion['classification']} ({motion['reason']})")
-    say(f"  {motion_headline(motion)}; " + ("" if "travel_mm" in motion else "forward tip speed "
+    say(f"  {headline(motion)}; " + ("" if "travel_mm" in motion else "forward tip speed "
         + ("—" if speed is None else f"{speed:.3g} mm/s; ")) + "swings (mm) "
         + " ".join(f"{w:+.2f}" for w in motion["swings_mm"]))
     pressure = motion.get("contact_center_range_mm")

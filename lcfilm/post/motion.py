@@ -347,3 +347,13 @@ def classify_steps(inputs: dict | None, steps: list[dict], finished: bool = True
 def describe_motion(scene, steps: list[dict], finished: bool = True) -> dict | None:
     """The classification of a dynamic run on a plate (``None`` for any other run or fewer than two states)."""
     return classify_steps(motion_inputs(scene), steps, finished)
+
+
+def headline(motion: dict) -> str:
+    """The headline numbers of a run's motion: a ring's travel, reversals and roll, another film's cycles and lift."""
+    if "travel_mm" in motion:
+        speeds = " / ".join("—" if v is None else f"{v:.3g}" for v in (motion["roll_forward_speed_mm_s"],
+                                                                         motion["roll_backward_speed_mm_s"]))
+        return (f"travel {motion['travel_mm']:.3g} mm (net {motion['net_travel_mm']:+.3g}), {motion['reversals']} "
+                f"reversal(s), rolled {motion['rotation_deg']:+.3g}°, forward / backward {speeds} mm/s")
+    return f"{motion['cycles']} cycle(s), lift {motion['lift_max_mm']:.3g} mm"
