@@ -3,21 +3,23 @@
     .venv/bin/python benchmarks/hot_plate_cost.py                 # 10 s of film time → results/hot_plate_cost.md
     .venv/bin/python benchmarks/hot_plate_cost.py --end-time 1 --variants default,half-steps
     .venv/bin/python benchmarks/hot_plate_cost.py --variants 3d-half --end-time 0.02
+    .venv/bin/python benchmarks/hot_plate_cost.py --variants 3d,shell --end-time 0.1 --reference 3d
 
 One fixed scene: demos/hot_plate/triangle.toml with the heat exchange (72 °C plate, 25 °C air, from 62 °C),
 as the width-weighted x–z section (740 DOFs at fast). Each variant is its own process on one rank:
 
-- default: lcfilm's defaults (PETSc's own LU below 3000 DOFs in serial, step records appended);
+- default: lcfilm's defaults (PETSc's own LU below 1000 DOFs in serial, step records appended);
 - mumps: the LU of the landed code (MUMPS), the same steps;
 - half-steps: dynamics.time_step, max_step and step_error halved: the accuracy reference;
 - max-step-5ms: steps allowed up to 5 ms (the default is 2 ms): fewer, longer steps;
 - frames-every-50: the deformed film written every 50 steps, not 10;
 - 3d-half: the mirror half of the 3D film (for its cost per simulated second; compare with 3d);
-- 3d: the whole 3D film, as the benchmark of benchmarks/dynamics.py ran it.
+- 3d: the whole 3D film, as the benchmark of benchmarks/dynamics.py ran it;
+- shell: the Kirchhoff–Love shell of the film's bottom face (``kind = "shell"``), the film's whole outline.
 
 Where the time goes: residual and Jacobian assembly and the linear solves (SNES's own split), and the rest
 (the observers: step records, centerline and markers, frames, the temperature and contact updates). The
-accuracy columns compare each variant's marker heights with the half-steps run over the first
+accuracy columns compare each variant's marker heights with the ``--reference`` run (half-steps) over the first
 ``--compare-until`` seconds (0.25 s: later the rocking, which is irregular, parts runs that differ by
 round-off), normalised by the largest lift, plus the motion class and tip speed over the whole run.
 """
@@ -53,6 +55,8 @@ def _scene(variant: str, end_time: float):
         output = replace(output, every=50)
     if variant.startswith("3d"):
         model = replace(model, kind="half" if variant == "3d-half" else "3d")
+    if variant == "shell":
+        model = replace(model, kind="shell")
     temperature = Temperature(kind="heat-exchange", plate=72.0, air=25.0, initial=62.0)
     return replace(scene, name=f"hot-plate triangle, {variant}", temperature=temperature, dynamics=dynamics,
                    model=model, output=output)
@@ -104,6 +108,7 @@ def main() -> None:
     parser.add_argument("--variants", default=",".join(VARIANTS))
     parser.add_argument("--end-time", type=float, default=10.0, help="simulated seconds (default 10)")
     parser.add_argument("--compare-until", type=float, default=0.25)
+    parser.add_argument("--reference", default="half-steps", help="the variant the heights are compared with")
     parser.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "hot_plate_cost.md"))
     args = parser.parse_args()
     if args.one:
@@ -118,12 +123,12 @@ def main() -> None:
 
 
 def write_table(rows: list[dict], out: Path, args) -> None:
-    reference = next((r for r in rows if r.get("variant") == "half-steps" and "steps" in r), None)
+    reference = next((r for r in rows if r.get("variant") == args.reference and "steps" in r), None)
     lines = [f"# The hot-plate triangle: cost per simulated second ({args.end_time:g} s of film time, 1 rank)", "",
              "Written by `benchmarks/hot_plate_cost.py`; the scene and the variants are in its docstring.", "",
              "| variant | model | DOFs | steps | Newton / step | s / step | wall s | wall s / simulated s | "
              "assembly s | linear s | other s | peak MB | motion | cycles | tip speed mm/s | lift mm | "
-             f"heights vs half-steps to {args.compare_until:g} s (of the lift) | status |", "|---" * 18 + "|"]
+             f"heights vs {args.reference} to {args.compare_until:g} s (of the lift) | status |", "|---" * 18 + "|"]
     for r in rows:
         if "steps" not in r:
             lines.append(f"| {r['variant']} |" + " |" * 16 + f" {r['status']} |")

@@ -108,13 +108,13 @@ def test_flat_disk_buckles_into_the_modes_warner_cone(modes_warner):
     assert rim[:, 2].mean() > tip[:, 2].mean()
 
 
-@pytest.mark.parametrize("fidelity", ["balanced", "fast"])
-def test_modes_warner_cone_on_two_ranks(fidelity, modes_warner, write_scene, tmp_path):
+def test_modes_warner_cone_on_two_ranks(write_scene, tmp_path):
     """At fast the flat disk once failed on 2 ranks only: the free film's point constraints were marked on
-    their owner alone, so a rank that ghosted one assembled into its row and column."""
-    reference = modes_warner if fidelity == "balanced" else solve(disk("azimuthal", "fast"))
+    their owner alone, so a rank that ghosted one assembled into its row and column. (Balanced ran here too,
+    and agreed; fast is the case that failed, and half the cost.)"""
+    reference = solve(disk("azimuthal", "fast"))
     out = tmp_path / "out"
-    text = DISK_TOML.replace('fidelity = "balanced"', f'fidelity = "{fidelity}"')
+    text = DISK_TOML.replace('fidelity = "balanced"', 'fidelity = "fast"')
     completed = run_cli("run", str(write_scene(text)), "--out", str(out), mpi=2)
     assert completed.returncode == 0, completed.stderr[-2000:]
     summary = json.loads((out / "summary.json").read_text())

@@ -60,25 +60,39 @@ def test_the_shell_energy_is_that_of_the_laminate_and_blind_to_rigid_rotation():
 
 
 def test_the_stack_fields_hold_each_cell_s_own_stack():
-    """On a tapered strip every cell's DG0 stiffness, found by point evaluation at its midpoint, is laminate
-    theory's at that midpoint: no cell gets another's (serial here, and on 2 ranks below)."""
+    """On a tapered strip every cell's stiffness and eigenstrain resultants, found by point evaluation at its
+    midpoint, are laminate
+    theory's at that midpoint, at one temperature and at one per cell (a temperature field): no cell gets
+    another's (serial here, and on 2 ranks below)."""
     assert stack_fields_error() < 1e-12
 
 
+def cell_temperature(points: np.ndarray) -> np.ndarray:
+    """A temperature field along the strip, °C: 20 at x = 0 to 110 at its end."""
+    return 20.0 + 4.5 * points[:, 0]
+
+
 def stack_fields_error(comm=MPI.COMM_WORLD) -> float:
-    """Largest relative difference between StackFields' A, B, D at every cell's midpoint and
-    stack_stiffness there, on the validation suite's bilayer tapered 50 → 20 µm along 20 mm."""
+    """Largest relative difference between StackFields' A, B, D, N*, M* at every cell's midpoint and
+    stack_stiffness there, on the validation suite's bilayer tapered 50 → 20 µm along 20 mm: at the scene's end
+    temperature, and at each cell's own (``cell_temperature``)."""
     scene = bilayer_scene("tapered", modulus_ratio=2.0, delta_T=30.0)
     mesh = strip_mesh(20.0, 1.0, 20, comm)
     fields = StackFields(scene, mesh)
-    fields.set_temperature(scene.temperature.end)
-    owned = mesh.topology.index_map(mesh.topology.dim).size_local
-    midpoints = dolfinx.mesh.compute_midpoints(mesh, mesh.topology.dim, np.arange(owned, dtype=np.int32))
-    points = np.vstack(comm.allgather(midpoints))
-    expected = stack_stiffness(scene, points[:, :2], scene.temperature.end)[:3]
+    tdim = mesh.topology.dim
+    imap = mesh.topology.index_map(tdim)
+    local = dolfinx.mesh.compute_midpoints(mesh, tdim, np.arange(imap.size_local + imap.num_ghosts, dtype=np.int32))
+    points = np.vstack(comm.allgather(local[: imap.size_local]))
     evaluate = PointEvaluator(mesh, points)
-    return max(float(np.abs(evaluate(fields.functions[name]).reshape(-1, 3, 3) - value).max() / np.abs(value).max())
-               for name, value in zip(("A", "B", "D"), expected))
+    error = 0.0
+    for field, expected_at in ((scene.temperature.end, scene.temperature.end),
+                               (cell_temperature(local), cell_temperature(points))):
+        fields.set_temperature(field)
+        expected = stack_stiffness(scene, points[:, :2], expected_at)
+        error = max(error, *(float(np.abs(evaluate(fields.functions[name]).reshape(value.shape) - value).max()
+                                   / np.abs(value).max())
+                             for name, value in zip(("A", "B", "D", "N_star", "M_star"), expected)))
+    return error
 
 
 # L/h = 10⁵, fifty times the solid models' limit, on 0.5 mm cells: the shell resolves a film while

@@ -16,7 +16,7 @@ from mpi4py import MPI
 
 from lcfilm.plan import fidelity
 from lcfilm.run.solve import solve
-from lcfilm.scene import Gravity, Model, SceneError, Thickness
+from lcfilm.scene import Contact, Dynamics, Model, SceneError, Temperature, Thickness
 from lcfilm.validation.shell_cases import THICKNESS, rolled_bilayer, slender_splay, tapered_splay
 
 try:
@@ -99,8 +99,16 @@ def test_the_shell_rolls_a_tenfold_taper_beyond_the_solid_limit_into_its_log_spi
 
 def test_a_shell_scene_it_cannot_hold_is_refused_naming_the_key():
     slender = rolling_bilayer()
-    with pytest.raises(SceneError, match=r"model.kind.*\[gravity\]"):
-        fidelity.resolve(replace(slender, gravity=Gravity()))
+    checked = replace(slender, solver=replace(slender.solver, stability="on"))
+    with pytest.raises(SceneError, match=r"model.kind.*solver.stability = 'on'"):
+        fidelity.resolve(checked)
+    with pytest.raises(SceneError, match=r"model.kind.*dynamics.damping.stiffness"):
+        fidelity.resolve(replace(slender, temperature=replace(slender.temperature, end=slender.temperature.start),
+                                 dynamics=Dynamics(end_time=0.01, time_step=1e-3, damping_stiffness=1e-5)))
+    with pytest.raises(SceneError, match=r"model.kind.*temperature.kind = 'function'"):
+        fidelity.resolve(replace(slender, temperature=Temperature(kind="function", function=lambda x, y, z, t: x)))
+    with pytest.raises(SceneError, match=r"model.kind.*contact.points = 'lobatto'"):
+        fidelity.resolve(replace(slender, contact=Contact(points="lobatto")))
     with pytest.raises(SceneError, match="model.cells_through_thickness"):
         Model(kind="shell", cells_through_thickness=2)
     with pytest.raises(SceneError, match="model.cell"):
@@ -117,8 +125,8 @@ def test_a_shell_scene_it_cannot_hold_is_refused_naming_the_key():
         fidelity.resolve(thinner)
     # Auto with what the shell does not hold falls back to the solid models, which refuse it and say why the
     # shell does not take it either.
-    with pytest.raises(SceneError, match=r"too slender.*the shell, once it holds the scene.*\[gravity\]"):
-        fidelity.resolve(replace(slender, model=Model(), gravity=Gravity()))
+    with pytest.raises(SceneError, match=r"too slender.*the shell, once it holds the scene.*solver.stability"):
+        fidelity.resolve(replace(checked, model=Model()))
 
 
 @pytest.mark.mpi

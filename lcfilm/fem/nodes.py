@@ -59,6 +59,8 @@ class FilmNodes:
         for face in (np.abs(nodes[:, 2]) <= 1e-9 * thickness, np.abs(nodes[:, 2] - thickness) <= 1e-9 * thickness):
             xy = np.vstack(self.comm.allgather(nodes[face, :2]))
             z = np.concatenate(self.comm.allgather(height[face]))
+            if len(z) == 0:  # the shell's nodes are its bottom face's
+                continue
             _, nearest = cKDTree(xy).query(midpoints[:, :2])
             lowest = np.minimum(lowest, z[nearest])
         return np.maximum(lowest - plane, 0.0)

@@ -34,7 +34,7 @@ import ufl
 from ufl.algorithms import expand_derivatives
 
 from .. import _compat
-from ..plan.laminate import stack_stiffness
+from ..plan.laminate import areal_density, stack_stiffness
 from .kinematics import PointDisplacements, Solid, principal_curvatures
 
 # Interior-penalty factor on D over (cell area / facet length), i.e. 20 D over the cell's height normal to the
@@ -175,6 +175,19 @@ def shell_forms(stack: Stack, mesh, u, u_base, v, du, quadrature_degree: int, cl
     return ShellForms(energy=energy, residual=residual, jacobian=jacobian)
 
 
+def membrane_energy_momentum(stack: Stack, X, w, u_n, v, alpha_f: float, dx: ufl.Measure) -> ufl.Form:
+    """The shell's energy-momentum correction to a time step's elastic residual (``fem.terms.inertia``): the
+    membrane force taken at the step's averaged strain (1 − αf) ε_{n+1} + αf ε_n, which is ε(w) + ½ αf (1 − αf)
+    ΔFᵀΔF for the quadratic ε (ΔF the step's change of the face's tangents, w the mid-point displacement), so
+    the stiff membrane modes exchange no energy through the step's nonlinearity; the bending strain is left at
+    w (its modes are slow and resolved). The residual's extra piece is N(c)·δε − (Bᵀc)·δb at c the correction."""
+    delta = ufl.grad(w - u_n)  # (1 − αf) ΔF
+    correction = voigt(0.5 * alpha_f / (1.0 - alpha_f) * delta.T * delta)
+    e, b = surface_strains(X, w)
+    return (ufl.dot(stack.A * correction, ufl.derivative(e, w, v))
+            - ufl.dot(stack.B.T * correction, ufl.derivative(b, w, v))) * dx
+
+
 def surface_curvatures(X, u):
     """(κ, H, K) of the deformed face (``kinematics.principal_curvatures``; positive towards +z)."""
     F = tangents(X, u)
@@ -217,6 +230,10 @@ class ShellKinematics(PointDisplacements):
     def rigid_constraints(self, bottom, along_x, across, in_plane_only: bool):
         return Solid().rigid_constraints(bottom, along_x, across, in_plane_only)
 
+    def vector(self, w):
+        """A displacement (3 components) as it is; the mesh's coordinates (x, y) as the point (x, y, 0)."""
+        return w if w.ufl_shape == (3,) else ufl.as_vector([w[0], w[1], 0.0])
+
     def mesh_points(self, points: np.ndarray) -> np.ndarray:
         """Reference points (x, y, z) → mesh coordinates (x, y, 0); mesh coordinates → points of the bottom face."""
         p = np.asarray(points, dtype=float)
@@ -236,8 +253,9 @@ class ShellKinematics(PointDisplacements):
 
 class StackFields:
     """The scene's stack (``plan.laminate.stack_stiffness``) as fields on the shell's 2D mesh, refreshed at a
-    uniform temperature: the director of each cell's midpoint (a DG0 field, per ply, as in 3D) with the
-    thickness at the nodes of a DG field of ``degree``. A ply's A, D, B, N* and M* go as h, h³, h², h and h²
+    temperature (one number, or one per local cell: a temperature field): the director of each cell's midpoint
+    (a DG0 field, per ply, as in 3D) with the thickness at the nodes of a DG field of ``degree``, and the film's
+    mass per area ∫ ρ dz (``density``) on the same nodes. A ply's A, D, B, N* and M* go as h, h³, h², h and h²
     at a fixed director, so degree 3 holds a linear taper exactly; a cell-constant thickness would not (a
     hundredfold taper's log spiral came out 13 % short on 16 cells)."""
 
@@ -266,15 +284,20 @@ class StackFields:
         # The director is each cell's midpoint's; the thickness each node's.
         self.director_points = np.repeat(self.midpoints, len(blocks[2]) // max(count, 1), axis=0)
         self.node_thickness = scene.geometry.thickness.evaluate(nodes[:, 0], nodes[:, 1])
+        self.nodes_per_cell = len(blocks[2]) // max(count, 1)
         self.stack = Stack(**self.functions)
+        self.density = dolfinx.fem.Function(scalars, name="areal_density")  # tonne/mm²
+        self.density.x.array[blocks[2]] = areal_density(scene, self.node_thickness)
+        self.density.x.scatter_forward()
         # Their temperature rates, for ∂R/∂T (arc-length continuation): filled once asked for (``with_rates``).
         self.rates = {name: dolfinx.fem.Function(f.function_space, name=f"{f.name}_rate")
                       for name, f in self.functions.items()}
         self.with_rates = False
         self.temperature = None
 
-    def _values(self, temperature: float) -> dict[str, np.ndarray]:
-        A, B, D, N_star, M_star, W_star = stack_stiffness(self.scene, self.director_points, float(temperature),
+    def _values(self, temperature) -> dict[str, np.ndarray]:
+        per_node = temperature if np.ndim(temperature) == 0 else np.repeat(temperature, self.nodes_per_cell)
+        A, B, D, N_star, M_star, W_star = stack_stiffness(self.scene, self.director_points, per_node,
                                                           h=self.node_thickness, with_energy=True)
         return {"A": A, "B": B, "D": D, "N_star": N_star, "M_star": M_star, "bending": 0.5 * (D[:, 0, 0] + D[:, 1, 1]),
                 "W_star": W_star}
@@ -287,13 +310,14 @@ class StackFields:
             function.x.array.reshape(-1, width)[dofs] = per_node.reshape(len(dofs), width)
             function.x.scatter_forward()
 
-    def set_temperature(self, temperature: float) -> None:
+    def set_temperature(self, temperature) -> None:
+        """The stack at a temperature: a number, or one per local cell (owned, then ghosts)."""
         self._fill(self.functions, self._values(temperature))
         if self.with_rates:
             step = self.RATE_STEP
             above, below = self._values(temperature + step), self._values(temperature - step)
             self._fill(self.rates, {name: (above[name] - below[name]) / (2 * step) for name in above})
-        self.temperature = float(temperature)
+        self.temperature = temperature if np.ndim(temperature) == 0 else np.array(temperature, dtype=float)
 
     def temperature_derivative(self, residual: ufl.Form) -> ufl.Form:
         """∂R/∂T at fixed u: the residual's derivative along the stack's temperature rates (filled from now on)."""

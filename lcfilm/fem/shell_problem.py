@@ -2,8 +2,9 @@
 triangles: the same interface as ``fem.problem.FilmProblem`` (spaces, forms, supports, temperature, the
 quantities a step records), so Newton, the continuation and the run's observers serve both.
 
-The shell holds what ``plan.models.shell_eligibility`` lets through: a quasi-static film at one uniform
-temperature at a time, clamped or free (its rigid motions held by the solid's point constraints).
+The shell holds what ``plan.models.shell_eligibility`` lets through: a film clamped or free (a static one's
+rigid motions held by the solid's point constraints), at a temperature uniform or one per cell, under gravity,
+on the plate and moving, as the solid models are.
 """
 
 from __future__ import annotations
@@ -15,17 +16,21 @@ import dolfinx.mesh
 import numpy as np
 import ufl
 from mpi4py import MPI
-from petsc4py import PETSc
 
 from .. import _compat
 from ..plan.checks import slenderness
 from ..plan.fidelity import Discretisation
+from ..plan.laminate import through_thickness_mean
 from ..plan.models import directors_at
 from ..scene import Scene
 from .fields import dg0_cell_dofs
 from .mesh import FilmMesh
-from .shell import FibreField, ShellKinematics, StackFields, shell_forms, surface_curvatures
+from .nodes import FilmNodes
+from .problem import SceneProblem
+from .quantities import FilmQuantities
+from .shell import FibreField, ShellKinematics, StackFields, membrane_energy_momentum, shell_forms, surface_curvatures
 from .supports import CLAMPED_ENDS, clamped_facets, supports
+from .thermal import ThermalState
 
 RADIANS_PER_STEP = 0.1  # the film's bending over its span in a first temperature step
 
@@ -72,37 +77,21 @@ class ShellProblemForms:
         return self._temperature_derivative
 
 
-class ShellThermal:
-    """The shell's temperature: one number, which sets the stack's fields."""
-
-    heat = None
-    contact_region = None
-    cell_values = None
-
-    def __init__(self, scene: Scene, fields: StackFields):
-        self.scene, self.fields = scene, fields
-        self.set(scene.temperature.start)
-
-    def set(self, T) -> None:
-        self.temperature = float(T)
-        self.fields.set_temperature(self.temperature)
-
-    @property
-    def state(self) -> float:
-        return self.temperature
-
-    def range(self) -> tuple[float, float]:
-        return self.temperature, self.temperature
-
-
 class ShellCells:
-    """Per-cell data the results writer draws (the director at mid-thickness, the ply there, the DG0 space),
-    under both names it reads them by (``cells``, ``material``)."""
+    """Each local cell of the shell (owned, then ghosts) as the thermal state and the results writer read it:
+    its midpoint at mid-thickness, thickness, director at mid-thickness and the ply there, the DG0 space; and,
+    under the name ``material``, the stack's fields, which a temperature (one, or one per cell) refreshes."""
 
-    def __init__(self, scene: Scene, mesh, midpoints: np.ndarray):
+    def __init__(self, scene: Scene, mesh, stack: StackFields):
+        self.scene, self.stack = scene, stack
+        imap = mesh.topology.index_map(mesh.topology.dim)
+        self.count, self.owned = imap.size_local + imap.num_ghosts, imap.size_local
+        midpoints = stack.midpoints
+        self.thickness = scene.geometry.thickness.evaluate(midpoints[:, 0], midpoints[:, 1])
+        self.midpoints = np.column_stack([midpoints, 0.5 * self.thickness])
         self.space = _compat.scalar_space(mesh, "DG", 0)
-        self.cell_dofs = dg0_cell_dofs(self.space, len(midpoints))
-        h = scene.geometry.thickness.evaluate(midpoints[:, 0], midpoints[:, 1])
+        self.cell_dofs = dg0_cell_dofs(self.space, self.count)
+        h = self.thickness
         if scene.director.profile == "layers":
             fractions = np.asarray(scene.ply_fractions_at(h), dtype=float)
             fractions = fractions if fractions.ndim == 2 else np.repeat(fractions[:, None], len(h), axis=1)
@@ -114,29 +103,26 @@ class ShellCells:
             self.directors = directors_at(scene, midpoints, zeta_samples=3)[1]
         self.ply_id = dolfinx.fem.Function(self.space, name="ply")
         self.ply_id.x.array[self.cell_dofs] = middle
+        self.density = stack.density  # mass per area: what gravity and inertia integrate over the face
+
+    def per_ply(self, values) -> np.ndarray:
+        """One value per ply → each cell's mean through its thickness (a cell holds the whole stack)."""
+        return through_thickness_mean(self.scene, self.thickness, values)
+
+    def set_temperature(self, T) -> None:
+        self.stack.set_temperature(T)
 
     def set_stress_temperature(self, T) -> None:
         """The mixed Newton's stress follows the stack's current temperature: nothing to set apart."""
 
 
-class ShellQuantities:
-    """What a step's record reads off the shell: its energy (the interior penalty's included) and curvatures."""
+class ShellQuantities(FilmQuantities):
+    """What a step's record reads off the shell: the solid models' (its energy with the interior penalty's, the
+    terms' energies and integrals, its weight), and the curvatures of its face."""
 
     def __init__(self, problem: ShellProblem):
-        self.problem = problem
-        self._energy = None
+        super().__init__(problem)
         self._curvatures = None
-
-    def energy(self) -> float:
-        if self._energy is None:
-            self._energy = dolfinx.fem.form(self.problem.forms.energy)
-        return self.problem.comm.allreduce(dolfinx.fem.assemble_scalar(self._energy), op=MPI.SUM)
-
-    def weight(self) -> float:
-        return 0.0  # no gravity on the shell (plan.models.shell_eligibility)
-
-    def term_values(self) -> dict:
-        return {}
 
     def curvature_fields(self) -> dict:
         """Per-cell curvatures of the deformed face (1/mm, at cell midpoints, positive towards +z)."""
@@ -150,10 +136,13 @@ class ShellQuantities:
         return {name: function for name, (function, _) in self._curvatures.items()}
 
 
-class ShellProblem:
-    """Fields and forms of the shell for one scene on the outline's triangles."""
+class ShellProblem(SceneProblem):
+    """Fields and forms of the shell for one scene on the outline's triangles. Gravity, the plate and inertia
+    are the solid models' terms (``fem.terms``) on the face: the mass per area ∫ ρ dz on the bottom face, which
+    the plate touches (a fibre's offset of the centre of mass, h/2 of a film's lever arm, is left out: relative
+    h/(2L)), and the membrane's energy-momentum correction in the time steps."""
 
-    def __init__(self, scene: Scene, film: FilmMesh, disc: Discretisation):
+    def __init__(self, scene: Scene, film: FilmMesh, disc: Discretisation, dynamic_contact: bool = False):
         self.scene, self.film, self.disc = scene, film, disc
         self.thickness = scene.geometry.thickness  # h(x, y) as the mesh has it (the outline's own)
         self.mesh = film.mesh
@@ -164,16 +153,22 @@ class ShellProblem:
         self.u = dolfinx.fem.Function(self.V, name="displacement")
         self.u_base = dolfinx.fem.Function(self.V, name="mixed_newton_base")
         self.kin = ShellKinematics(fibre=FibreField(self.u, disc.degree))
+        self.nodes = FilmNodes(self.V, self.u, self.kin, self.thickness)
         self.stack = StackFields(scene, self.mesh)
-        self.thermal = ShellThermal(scene, self.stack)
-        self.material = self.cells = ShellCells(scene, self.mesh, self.stack.midpoints)
+        self.material = self.cells = ShellCells(scene, self.mesh, self.stack)
+        self.thermal = ThermalState(scene, self.cells, self.material, self.nodes)
+        self.dx = ufl.Measure("dx", domain=self.mesh, metadata={"quadrature_degree": disc.quadrature_degree})
+        v, du = ufl.TestFunction(self.V), ufl.TrialFunction(self.V)
         vectors = _compat.vector_space(self.mesh, "DG", 0, dim=3)
-        forms = shell_forms(self.stack.stack, self.mesh, self.u, self.u_base, ufl.TestFunction(self.V),
-                            ufl.TrialFunction(self.V), disc.quadrature_degree, clamped=self._clamped_measure(),
+        forms = shell_forms(self.stack.stack, self.mesh, self.u, self.u_base, v, du, disc.quadrature_degree,
+                            clamped=self._clamped_measure(),
                             placeholders=(dolfinx.fem.Function(vectors), dolfinx.fem.Function(vectors)))
         self.forms = ShellProblemForms(forms, self.stack)
-        self.terms, self.inertia = [], None
-        self.load_factor = dolfinx.fem.Constant(self.mesh, PETSc.ScalarType(1.0))
+        X = ufl.SpatialCoordinate(self.mesh)
+        self.add_optional_terms(v, du, dynamic_contact, dx=self.dx, ds=self.dx, energy_factor=self.energy_factor,
+                                density=self.stack.density,
+                                energy_momentum=lambda u_n, alpha_f: membrane_energy_momentum(
+                                    self.stack.stack, X, self.u, u_n, v, alpha_f, self.dx))
         self.bcs = supports(scene, self.V, self.kin)
         self.quantities = ShellQuantities(self)
         self.continuation_settings = bending_steps(scene, disc)
@@ -191,18 +186,3 @@ class ShellProblem:
         tags = dolfinx.mesh.meshtags(self.mesh, fdim, facets, np.ones(len(facets), dtype=np.int32))
         return ufl.Measure("ds", domain=self.mesh, subdomain_data=tags,
                            metadata={"quadrature_degree": self.disc.quadrature_degree})(1)
-
-    @property
-    def temperature(self) -> float:
-        return self.thermal.temperature
-
-    def set_temperature(self, T) -> None:
-        self.thermal.set(T)
-
-    needs_ramp = False  # no loads, no temperature field (plan.models.shell_eligibility)
-
-    def apply_ramp(self, share: float) -> None:
-        pass
-
-    def num_dofs(self) -> int:
-        return self.V.dofmap.index_map.size_global * self.V.dofmap.index_map_bs

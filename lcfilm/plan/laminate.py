@@ -24,7 +24,7 @@ import numpy as np
 
 from ..scene import Scene
 from .director import director_vectors, in_plane_angle, tilt_and_twist
-from .material import StiffnessCoefficients, material_coefficients
+from .material import StiffnessCoefficients, material_values
 
 VOIGT = ((0, 0), (1, 1), (2, 2), (1, 2), (0, 2), (0, 1))  # engineering shears in the last three
 IN_PLANE = [0, 1, 5]  # xx, yy, xy
@@ -33,7 +33,8 @@ CONTINUOUS_SEGMENTS = 48  # midpoint rule through a continuous profile: < 1e-3 r
 
 
 def stiffness_voigt(c: StiffnessCoefficients, n: np.ndarray) -> np.ndarray:
-    """6×6 Voigt stiffness (engineering shears) about directors n (k, 3): shape (k, 6, 6).
+    """6×6 Voigt stiffness (engineering shears) about directors n (k, 3): shape (k, 6, 6). The coefficients are
+    numbers, or one per director as (k, 1, 1) arrays.
 
     Built column by column from the tensor form of ``material.stress`` applied to unit strains, so
     it is the model's own stiffness.
@@ -106,26 +107,31 @@ def uniform_through_thickness(scene: Scene) -> bool:
             or (d.profile == "twist" and d.angle_bottom == d.angle_top))
 
 
-def stack_stiffness(scene: Scene, xy: np.ndarray, temperature: float, h: np.ndarray | None = None,
+def stack_stiffness(scene: Scene, xy: np.ndarray, temperature, h: np.ndarray | None = None,
                     with_energy: bool = False) -> tuple[np.ndarray, ...]:
     """A, B, D (p, 3, 3) and N*, M* (p, 3) about the bottom face (z from 0 to h) at in-plane points ``xy``
-    (``h``: the thickness there, when the caller has it); ``with_energy``: also W* (p,), ½ ∫ ε*ᵀ Q ε* dz, the
-    energy per area of the flat film held flat (what the stored energy is at zero strain)."""
+    (``h``: the thickness there, when the caller has it) at ``temperature``: one number, or one per point (a
+    temperature field); ``with_energy``: also W* (p,), ½ ∫ ε*ᵀ Q ε* dz, the energy per area of the flat film
+    held flat (what the stored energy is at zero strain)."""
     xy = np.asarray(xy, dtype=float)
     h = scene.geometry.thickness.evaluate(xy[:, 0], xy[:, 1]) if h is None else h
-    # Each distinct in-plane angle once: a uniform director (or the shell's nodes, many to a cell) shares them.
-    angles, at = np.unique(in_plane_angle(scene.director.in_plane, xy[:, 0], xy[:, 1]), return_inverse=True)
+    temperature = np.broadcast_to(np.asarray(temperature, dtype=float), (len(xy),))
+    # Each distinct (in-plane angle, temperature) once: a uniform director at one temperature (or the shell's
+    # nodes, many to a cell) shares them.
+    angle = in_plane_angle(scene.director.in_plane, xy[:, 0], xy[:, 1])
+    pairs, at = np.unique(np.column_stack([angle, temperature]), axis=0, return_inverse=True)
+    at = np.asarray(at).ravel()
+    angles, temperatures = pairs[:, 0], pairs[:, 1]
     edges, plies, tilt, twist = _profile(scene, h)
     p, q = len(xy), len(angles)
     A, B, D = (np.zeros((p, 3, 3)) for _ in range(3))
     N_star, M_star, W_star = np.zeros((p, 3)), np.zeros((p, 3)), np.zeros(p)
     for j, ply in enumerate(plies):
-        material = scene.ply_material(int(ply))
-        coefficients = material_coefficients(material, temperature)
-        eps_parallel, eps_perpendicular = material.strains(temperature)
+        values = material_values(scene.ply_material(int(ply)), temperatures)  # (q, 7): λ, μT, μL, a, b, ε∥, ε⊥
+        coefficients = StiffnessCoefficients(*(values[:, k, None, None] for k in range(5)))
         n = director_vectors(np.full(q, tilt[j]), np.full(q, twist[j]), angles)
         Q = reduced_stiffness(stiffness_voigt(coefficients, n))[at]
-        e_star = in_plane_eigenstrain(n, eps_parallel, eps_perpendicular)[at]
+        e_star = in_plane_eigenstrain(n, values[:, 5], values[:, 6])[at]
         z0, z1 = edges[:, j], edges[:, j + 1]
         w0, w1, w2 = z1 - z0, 0.5 * (z1**2 - z0**2), (z1**3 - z0**3) / 3.0
         A += Q * w0[:, None, None]
@@ -136,6 +142,20 @@ def stack_stiffness(scene: Scene, xy: np.ndarray, temperature: float, h: np.ndar
         M_star += Qe * w1[:, None]
         W_star += 0.5 * np.einsum("ki,ki->k", e_star, Qe) * w0
     return (A, B, D, N_star, M_star, W_star) if with_energy else (A, B, D, N_star, M_star)
+
+
+def through_thickness_mean(scene: Scene, h: np.ndarray, per_ply) -> np.ndarray:
+    """The mean through the thickness of one value per ply (a density, say) where the film's thickness is
+    ``h`` (p,): the plies' values by their depths."""
+    h = np.asarray(h, dtype=float)
+    edges, plies, _, _ = _profile(scene, h)
+    return (np.diff(edges, axis=1) @ np.asarray(per_ply, dtype=float)[plies]) / h
+
+
+def areal_density(scene: Scene, h: np.ndarray) -> np.ndarray:
+    """The film's mass per area ∫ ρ dz (tonne/mm²) where its thickness is ``h`` (p,)."""
+    densities = [scene.ply_material(i).density for i in range(len(scene.plies))]
+    return np.asarray(h, dtype=float) * through_thickness_mean(scene, h, densities)
 
 
 def stack_response(scene: Scene, xy: np.ndarray, temperature: float) -> StackResponse:

@@ -150,20 +150,21 @@ def half_eligibility(scene: Scene) -> Eligibility:
 
 
 def shell_eligibility(scene: Scene) -> Eligibility:
-    """What the shell (``fem.shell_problem``) holds: a quasi-static film under a uniform temperature programme,
-    with nothing but its supports holding it."""
+    """What the shell (``fem.shell_problem``) holds: a film, static or moving, under gravity and on the plate,
+    at a temperature that is uniform or varies over the film but not through its thickness (the stack is at one
+    temperature per cell)."""
     failed = []
     if scene.geometry.shape == "ring":
         failed.append(RING_MODELS)
-    if scene.dynamics is not None:
-        failed.append("[dynamics]: the shell has no inertia yet (the 3D model has)")
-    if scene.gravity is not None:
-        failed.append("[gravity]: the shell has no body force yet")
-    if scene.contact is not None:
-        failed.append("[contact]: the shell has no plate contact yet")
-    if scene.temperature.is_field:
-        failed.append(f"temperature.kind = {scene.temperature.kind!r}: the shell's laminate is at one uniform "
-                      "temperature (a field's temperature varies through the film)")
+    if scene.dynamics is not None and scene.dynamics.damping_stiffness:
+        failed.append("dynamics.damping.stiffness: the shell's damping is mass-proportional only (the stiffness "
+                      "part is the solid models' 3D material tangent)")
+    if scene.contact is not None and scene.contact.points == "lobatto" and scene.model.kind == "shell":
+        failed.append("contact.points = 'lobatto': the shell's triangles have no Lobatto points; its plate acts at "
+                      "the face's Gauss points ('gauss', the shell's default)")
+    if scene.temperature.kind == "function":
+        failed.append("temperature.kind = 'function': a function of (x, y, z) may vary through the thickness, "
+                      "and the shell's stack is at one temperature per cell")
     if scene.solver.stability == "on":
         failed.append("solver.stability = 'on': the shell has no stability monitor yet")
     model = scene.model

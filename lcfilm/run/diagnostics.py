@@ -60,6 +60,10 @@ def penetration_warning(result: Result) -> None:
             remedy = ("a ring rests on a line narrower than a cell, between two of the plate's points, and sinks "
                       "between them: a higher fidelity (or model.size) or a stiffer contact.penalty are the things "
                       "to try")
+        elif result.discretisation.get("kind") == "shell":
+            remedy = ("the shell's plate acts at the face's Gauss points, so a corner the film stands on goes "
+                      "through: a smaller model.size (or a higher fidelity) or a stiffer contact.penalty are the "
+                      "things to try")
         elif result.scene.contact.points == "gauss":
             remedy = ("the contact holds at the facets' interior points, so a corner the film stands on goes "
                       "through: contact.points = 'lobatto' holds the corners too; a higher fidelity or a stiffer "

@@ -34,7 +34,8 @@ class Contact:
     μ > 0 (with [dynamics]): regularised Coulomb friction, the full μ p resisting slip faster than
     ``slip_speed`` (mm/s); slower slip is resisted in proportion (a sticking film creeps at about that speed).
     ``points``: where on each surface facet the plate pushes, ``lobatto`` (Gauss–Lobatto points, which
-    include the facet's edges and corners, the default) or ``gauss`` (interior points only, a ring's). A corner
+    include the facet's edges and corners, the default) or ``gauss`` (interior points only: a ring's, and the
+    shell's, whose plate acts on its bottom face's triangles, which have no Lobatto points). A corner
     outside every contact point goes through the plate, measured with gauss: the turned-over hot-plate
     triangle's apex sank 0.77 h in 15 ms (0.024 h with lobatto, for 1.23× the wall time), the triangle
     on the rule's 8.4 h, and the heat-exchange triangle whose apex came down (h_air = 30 W/m²K) 8 h. A
@@ -45,7 +46,7 @@ class Contact:
     friction: float = 0.0
     penalty: float | str = "auto"
     slip_speed: float = 0.1
-    points: str | None = None  # None: the scene's default, "lobatto" (a ring: "gauss", see Scene)
+    points: str | None = None  # None: the scene's default, "lobatto" (a ring, the shell: "gauss", see Scene)
 
     def __post_init__(self):
         finite(self.plane, "contact.plane")

@@ -252,8 +252,10 @@ class Scene:
             object.__setattr__(self, "supports", replace(self.supports, clamp="none" if ring else "x-min"))
         if self.contact is not None and self.contact.points is None:
             # A ring has no corners to hold, and it rests stably only between two of the plate's points: on one
-            # (a Lobatto point at a cell's corner) it is a faceted wheel on a vertex (fem.ring).
-            object.__setattr__(self, "contact", replace(self.contact, points="gauss" if ring else "lobatto"))
+            # (a Lobatto point at a cell's corner) it is a faceted wheel on a vertex (fem.ring). The shell's
+            # triangles have no Lobatto points.
+            gauss = ring or self.model.kind == "shell"
+            object.__setattr__(self, "contact", replace(self.contact, points="gauss" if gauss else "lobatto"))
         if ring and self.contact is not None:
             require(self.contact.plane == 0.0, "contact.plane", "a ring stands on the plane z = 0 (its point "
                     f"geometry.bottom there): expected 0, got {self.contact.plane!r}")

@@ -51,8 +51,9 @@ KRYLOV_MIN_DOFS = 3000
 # Below this many DOFs a serial time step factorises with PETSc's own LU: MUMPS's set-up per factorisation
 # dominates there. Measured on the hot-plate triangle's section (740 DOFs, 10 s of film time, 1 rank): 13.8 ms
 # a step against 18.7 ms with MUMPS, the same steps and Newton counts. Quasi-static paths keep MUMPS, whose
-# null-pivot detection the tangents near a fold or a bifurcation need.
-SMALL_DIRECT_DOFS = 3000
+# null-pivot detection the tangents near a fold or a bifurcation need. Not above 1000: the hot-plate shell (2838
+# DOFs, degree-3 triangles, a wider band) factorised in 73 ms with PETSc's LU against 26 ms with MUMPS.
+SMALL_DIRECT_DOFS = 1000
 
 
 def direct_solver_package(ranks: int = 2, dofs: int | None = None, dynamic: bool = False) -> str:

@@ -32,6 +32,8 @@ class Context:
     stiffness: float  # the smallest modulus at the start temperature, MPa
     stress: Any = None  # strain ↦ second Piola–Kirchhoff stress of the film's material (linear: SVK)
     grad: Any = None  # field ↦ its 3×3 reference gradient (the section's ∂/∂y column is zero)
+    # The shell (no 3D stress): (u_n, αf) ↦ its elastic residual's energy-momentum correction (fem.shell).
+    energy_momentum: Any = None
     # Dynamics: the last converged displacement u_n and the time integrator's αf (the Newton unknown u is
     # then the generalized mid-point (1 − αf) u_{n+1} + αf u_n); statics: None and 0.
     u_previous: Any = None

@@ -84,6 +84,8 @@ class Inertia:
     def residual(self) -> ufl.Form:
         c = self.c
         form = self._mass(self.a_mid + self.mass_damping * self.v_mid, c.v)
+        if c.energy_momentum is not None:  # the shell's own correction (its stiffness damping is refused)
+            return form + c.energy_momentum(self.u_n, self.parameters["alpha_f"])
         H, Hv = c.grad(c.u), c.grad(c.v)
         form = form + ufl.inner(c.stress(self._energy_momentum_strain()), green_lagrange_variation(H, Hv)) * c.dx
         if self.stiffness_damping:
@@ -94,6 +96,8 @@ class Inertia:
         c = self.c
         form = (self.shift_a + self.mass_damping * self.shift_v) * self._mass(c.du, c.v)
         af = self.parameters["alpha_f"]
+        if c.energy_momentum is not None:
+            return form + ufl.derivative(c.energy_momentum(self.u_n, af), c.u, c.du)
         H, Hv, Hdu = c.grad(c.u), c.grad(c.v), c.grad(c.du)
         G = c.grad(c.u - self.u_n)
         correction = self._energy_momentum_strain()

@@ -1,0 +1,71 @@
+"""The shell under its weight, on the plate and moving (issue 28): gravity, contact and inertia are the solid
+models' terms written on the shell's bottom face with its mass per area. Known answers: a triangular and a
+rectangular cantilever sagging under their own weight (the beam's tip deflections), and a film dropped onto
+the plate (its fall, its landing flat, and its rest on its weight)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import tomllib
+from test_dynamics import DROPPED
+from test_section_outlines import DENSITY, RECTANGLE, SAGGING, TRIANGLE, G, H, L
+
+from lcfilm.run.solve import solve
+from lcfilm.scene import scene_from_dict
+
+
+def test_a_shell_cantilever_sags_as_the_beam_under_its_weight():
+    """ν = 0 and ρ g L³/(E h²) ≪ 1 (test_section_outlines): the tip of the triangle (clamped at its base) sags by
+    ρ g L⁴/(2 E h²), the rectangle's by 3 ρ g L⁴/(2 E h²). Measured at balanced: +0.003 % and +0.005 %; held to
+    1 %. The weight is the film's mass per area, ∫ ρ dz, over its outline."""
+    sags = {}
+    for shape, outline in (("triangle", TRIANGLE), ("rectangle", RECTANGLE)):
+        text = SAGGING.format(shape=shape, outline=outline).replace('kind = "section"', 'kind = "shell"')
+        scene = scene_from_dict(tomllib.loads(text))
+        result = solve(scene)
+        assert result.completed, result.message
+        assert result.discretisation["kind"] == "shell"
+        assert result.final["weight"] == pytest.approx(DENSITY * G * H * scene.geometry.area(), rel=1e-9)
+        sags[shape] = H / 2 - result.final["tip"][2]  # the tip's mid-thickness, which starts at h/2
+    beam = DENSITY * G * L**4 / (scene.material.E_parallel * H**2)
+    assert sags["triangle"] == pytest.approx(beam / 2.0, rel=0.01)
+    assert sags["rectangle"] == pytest.approx(3.0 * beam / 2.0, rel=0.01)
+
+
+# test_dynamics' strip 0.5 mm above the plate, as a shell, in air drag c = 100 /s.
+DRAG = 100.0
+DROPPED_SHELL = (DROPPED.format(end_time=0.05)
+                 .replace("max_step = 4e-4", f"max_step = 2e-3\nrho_infinity = 0.5\ndamping = {{ mass = {DRAG} }}")
+                 .replace('fidelity = "fast"', 'kind = "shell"\nfidelity = "fast"')
+                 .replace("markers = [[5.0, 0.0]]", "markers = [[5.0, 0.0], [0.0, 0.5]]"))
+
+
+def test_a_shell_film_dropped_on_the_plate_falls_lands_flat_and_rests_on_its_weight():
+    """A flat strip 0.5 mm above the plate, in air drag c: it falls as z₀ − (g/c)(t − (1 − e^{−ct})/c)
+    until it lands (about 11 ms), lands flat, and comes to rest on the plate, its mid-thickness h/2 above it
+    within the contact's at-rest bound (1 % of h). Measured: the fall within 0.9 % of its depth at 4 and 6 ms
+    (steps of up to 2 ms; held to 2 %), at rest 0.04–0.1 % of h down, the markers level (held to 1e-4 h). The plate's
+    push at a step's end is not asserted: at rest it alternates from step to step about the weight (2.2 and
+    8.3 µN about 5.9 here at ρ∞ = 0.5, 1.4 and 2.4 about 1.9 for a 4 mm film at ρ∞ = 1), in the section too;
+    the contact law is taken at the step's end and the balance at its mid-point, and that two-step mode is not
+    damped (docs/notes/shell.md)."""
+    scene = scene_from_dict(tomllib.loads(DROPPED_SHELL))
+    result = solve(scene)
+    assert result.completed, result.message
+    steps = result.steps
+    h, plane = scene.geometry.thickness.minimum(), scene.contact.plane
+    weight = scene.material.density * G * h * scene.geometry.area()
+    assert result.final["weight"] == pytest.approx(weight, rel=1e-9)
+    for step in steps:
+        t = step["time"]
+        if 0.004 <= t <= 0.008:  # falling, well before the landing
+            fall = (G / DRAG) * (t - (1.0 - np.exp(-DRAG * t)) / DRAG)
+            assert step["markers"][0][2] == pytest.approx(h / 2 - fall, abs=0.02 * fall)
+    last, before = steps[-2], steps[-3]  # the last whole steps (the final one is cut to land on end_time)
+    for step in (last, before):
+        centre, corner = step["markers"]
+        assert centre[2] == pytest.approx(plane + h / 2, abs=0.01 * h)  # on the plate (its at-rest bound)
+        assert corner[2] == pytest.approx(centre[2], abs=1e-4 * h)  # flat
+    # At rest: its kinetic energy a ten-thousandth of the fall's m g Δz (measured 7e-6).
+    assert result.final["kinetic_energy"] < 1e-4 * weight * abs(plane)
