@@ -5,14 +5,24 @@ the plate (its fall, its landing flat, and its rest on its weight)."""
 
 from __future__ import annotations
 
+import json
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 import tomllib
+from mpi4py import MPI
 from test_dynamics import DROPPED
 from test_section_outlines import DENSITY, RECTANGLE, SAGGING, TRIANGLE, G, H, L
 
 from lcfilm.run.solve import solve
 from lcfilm.scene import scene_from_dict
+
+try:
+    from conftest import script_on_ranks
+except ImportError:  # run as a script under mpirun
+    script_on_ranks = None
 
 
 def test_a_shell_cantilever_sags_as_the_beam_under_its_weight():
@@ -41,7 +51,13 @@ DROPPED_SHELL = (DROPPED.format(end_time=0.05)
                  .replace("markers = [[5.0, 0.0]]", "markers = [[5.0, 0.0], [0.0, 0.5]]"))
 
 
-def test_a_shell_film_dropped_on_the_plate_falls_lands_flat_and_rests_on_its_weight():
+@pytest.fixture(scope="module")
+def dropped():
+    scene = scene_from_dict(tomllib.loads(DROPPED_SHELL))
+    return scene, solve(scene)
+
+
+def test_a_shell_film_dropped_on_the_plate_falls_lands_flat_and_rests_on_its_weight(dropped):
     """A flat strip 0.5 mm above the plate, in air drag c: it falls as z₀ − (g/c)(t − (1 − e^{−ct})/c)
     until it lands (about 11 ms), lands flat, and comes to rest on the plate, its mid-thickness h/2 above it
     within the contact's at-rest bound (1 % of h). Measured: the fall within 0.9 % of its depth at 4 and 6 ms
@@ -50,8 +66,7 @@ def test_a_shell_film_dropped_on_the_plate_falls_lands_flat_and_rests_on_its_wei
     8.3 µN about 5.9 here at ρ∞ = 0.5, 1.4 and 2.4 about 1.9 for a 4 mm film at ρ∞ = 1), in the section too;
     the contact law is taken at the step's end and the balance at its mid-point, and that two-step mode is not
     damped (docs/notes/shell.md)."""
-    scene = scene_from_dict(tomllib.loads(DROPPED_SHELL))
-    result = solve(scene)
+    scene, result = dropped
     assert result.completed, result.message
     steps = result.steps
     h, plane = scene.geometry.thickness.minimum(), scene.contact.plane
@@ -69,3 +84,24 @@ def test_a_shell_film_dropped_on_the_plate_falls_lands_flat_and_rests_on_its_wei
         assert corner[2] == pytest.approx(centre[2], abs=1e-4 * h)  # flat
     # At rest: its kinetic energy a ten-thousandth of the fall's m g Δz (measured 7e-6).
     assert result.final["kinetic_energy"] < 1e-4 * weight * abs(plane)
+
+
+def final_state(result) -> dict:
+    return {"completed": result.completed, "steps": len(result.steps), "markers": result.final["markers"],
+            "kinetic_energy": result.final["kinetic_energy"]}
+
+
+@pytest.mark.mpi
+def test_the_dropped_shell_lands_the_same_on_two_ranks(dropped, tmp_path):
+    """Measured: the same number of steps, whose sizes the partition's round-off moves by 1e-5 of a step (the
+    error control feeds on it), and the markers within 7e-9 mm (held to 1e-6 mm, 2e-5 h); the hot-plate
+    triangle's shell over 5 ms agreed to 1e-12 mm."""
+    parallel, serial = script_on_ranks(__file__, tmp_path / "dropped.json"), final_state(dropped[1])
+    assert parallel["completed"] and parallel["steps"] == serial["steps"]
+    assert np.array(parallel["markers"]) == pytest.approx(np.array(serial["markers"]), abs=1e-6)
+
+
+if __name__ == "__main__":  # under mpirun: the dropped strip, written by rank 0
+    state = final_state(solve(scene_from_dict(tomllib.loads(DROPPED_SHELL))))
+    if MPI.COMM_WORLD.rank == 0:
+        Path(sys.argv[1]).write_text(json.dumps(state))
