@@ -55,11 +55,12 @@ def _scene(variant: str, end_time: float):
         output = replace(output, every=50)
     if variant.startswith("3d"):
         model = replace(model, kind="half" if variant == "3d-half" else "3d")
-    if variant == "shell":
-        model = replace(model, kind="shell")
+    contact = scene.contact
+    if variant == "shell":  # the scene was read for the section: the shell's contact points are Gauss's
+        model, contact = replace(model, kind="shell"), replace(contact, points="gauss")
     temperature = Temperature(kind="heat-exchange", plate=72.0, air=25.0, initial=62.0)
     return replace(scene, name=f"hot-plate triangle, {variant}", temperature=temperature, dynamics=dynamics,
-                   model=model, output=output)
+                   model=model, output=output, contact=contact)
 
 
 def run_one(variant: str, end_time: str) -> dict:

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import tomllib
 from mpi4py import MPI
-from test_dynamics import DROPPED
+from test_dynamics import DROPPED, PERIOD, VIBRATING, _upward_crossings
 from test_section_outlines import DENSITY, RECTANGLE, SAGGING, TRIANGLE, G, H, L
 
 from lcfilm.run.solve import solve
@@ -84,6 +84,26 @@ def test_a_shell_film_dropped_on_the_plate_falls_lands_flat_and_rests_on_its_wei
         assert corner[2] == pytest.approx(centre[2], abs=1e-4 * h)  # flat
     # At rest: its kinetic energy a ten-thousandth of the fall's m g Δz (measured 7e-6).
     assert result.final["kinetic_energy"] < 1e-4 * weight * abs(plane)
+
+
+def test_a_shell_cantilever_swings_at_its_euler_bernoulli_period_and_keeps_its_energy():
+    """test_dynamics' bilayer cantilever, heated 0.1 K in 0.1 ms, swinging at ρ∞ = 1 for 3.25 periods, as a
+    shell at fast: its period is Euler–Bernoulli's (measured +0.07 %; held to 1 %, the 3D model's bound) and
+    its energy, once the temperature holds, grows by 0.44 % of the largest (held to 1 %): with the membrane's
+    energy-momentum stress left out it grew by 25 %. The balance of thermal work against the change of
+    mechanical energy closes to 4e-4 (held to 1e-2)."""
+    text = (VIBRATING.replace('fidelity = "balanced"', 'fidelity = "fast"\nkind = "shell"')
+            .replace(f"end_time = {10.25 * PERIOD}", f"end_time = {3.25 * PERIOD}"))
+    result = solve(scene_from_dict(tomllib.loads(text)))
+    assert result.completed, result.message
+    t = np.array([s["time"] for s in result.steps])
+    z = np.array([s["tip"][2] for s in result.steps])
+    swinging = t > 0.5 * PERIOD
+    crossings = _upward_crossings(t[swinging], z[swinging] - 0.5 * (z[swinging].max() + z[swinging].min()))
+    assert len(crossings) >= 3
+    assert np.diff(crossings).mean() == pytest.approx(PERIOD, rel=0.01)
+    assert result.dynamics["energy_growth"] < 0.01
+    assert abs(result.dynamics["energy_balance"]["numerical_dissipation_share"]) < 0.01
 
 
 def final_state(result) -> dict:

@@ -159,9 +159,11 @@ def shell_eligibility(scene: Scene) -> Eligibility:
     if scene.dynamics is not None and scene.dynamics.damping_stiffness:
         failed.append("dynamics.damping.stiffness: the shell's damping is mass-proportional only (the stiffness "
                       "part is the solid models' 3D material tangent)")
-    if scene.contact is not None and scene.contact.points == "lobatto" and scene.model.kind == "shell":
+    if scene.contact is not None and scene.contact.points == "lobatto":
+        # A scene that names kind = "shell" gets gauss by default (Scene); under auto the default is the solid
+        # models' lobatto, which the shell would otherwise ignore without a word.
         failed.append("contact.points = 'lobatto': the shell's triangles have no Lobatto points; its plate acts at "
-                      "the face's Gauss points ('gauss', the shell's default)")
+                      "the face's Gauss points (contact.points = 'gauss', the default of kind = 'shell')")
     if scene.temperature.kind == "function":
         failed.append("temperature.kind = 'function': a function of (x, y, z) may vary through the thickness, "
                       "and the shell's stack is at one temperature per cell")

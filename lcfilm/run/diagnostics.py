@@ -81,8 +81,12 @@ def energy_warning(result: Result) -> None:
     growth = energy_growth(result.steps)
     result.dynamics = {"energy_growth": growth, "energy_balance": energy_balance(result.steps)}
     if growth > ENERGY_GROWTH_BOUND:
+        # The shell's energy-momentum stress is the membrane's: its bending is not conserved exactly at ρ∞ = 1
+        # (a swinging cantilever: 0.4 % on steps of a 40th of its period; docs/notes/shell.md).
+        remedy = ("smaller steps (dynamics.max_step)" if result.scene.dynamics.rho_infinity == 1.0
+                  else "take dynamics.rho_infinity = 1 or smaller steps")
         message = (f"the total energy grew by {growth:.3g} of the run's largest energy while the temperature held "
-                   f"still (bound {ENERGY_GROWTH_BOUND:g}): take dynamics.rho_infinity = 1 or smaller steps")
+                   f"still (bound {ENERGY_GROWTH_BOUND:g}): {remedy}")
         result.warnings.append(message)
         logger.warning("warning: %s", message)
 

@@ -257,7 +257,7 @@ SECTIONS: tuple[Section, ...] = (
         _k("penalty", "number or string", "N/mm³", "the contact penalty, or auto (from the film's stiffness)"),
         _k("slip_speed", _NUMBER, "mm/s", "friction: slip faster than this meets the full μ p"),
         _k("points", _STRING, "", "where the plate pushes on a facet: lobatto (includes its edges) or gauss; "
-           "default lobatto, a ring's gauss"),
+           "default lobatto, a ring's and the shell's gauss"),
     ), "A rigid plate, enforced by a penalty; absent: none."),
     Section("dynamics", Dynamics, (
         _k("end_time", _NUMBER, "s", "the run's duration"),

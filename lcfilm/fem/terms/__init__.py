@@ -26,7 +26,7 @@ class Context:
     dx: ufl.Measure
     ds: ufl.Measure  # the film's real surface (the half model's mirror plane excluded)
     energy_factor: float  # what one model's integral is of the whole film (section: × width; half: × 2)
-    density: Any  # DG0 Function, tonne/mm³ per ply
+    density: Any  # tonne/mm³ per ply, a DG0 Function (the shell: its mass per area, tonne/mm², on its face)
     load_factor: Any  # dolfinx Constant in [0, 1]: loads ramped on in a static solve
     reference_thickness: float  # the thinnest local thickness, mm
     stiffness: float  # the smallest modulus at the start temperature, MPa
