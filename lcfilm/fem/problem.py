@@ -34,6 +34,11 @@ class SceneProblem:
     the optional terms a scene switches on, and the programme's temperature and ramp as the steppers set them.
     A model sets ``scene``, ``mesh``, ``kin``, ``u``, ``V``, ``forms`` and ``thermal``, then adds its terms."""
 
+    # Whether the model's time steps take solvers.newton's Newton–Krylov on a lagged LU under auto (above its DOF
+    # threshold), and PETSc's own LU when small and serial (below its own): both measured on the solid models.
+    krylov_time_steps = True
+    small_lu_time_steps = True
+
     def add_optional_terms(self, v, du, dynamic_contact: bool, **measures_and_material) -> None:
         """Build the terms (``fem.terms``) on the model's measures and material (``dx``, ``ds``, ``density``,
         ``energy_factor``, and ``stress``, ``grad`` or ``energy_momentum`` for inertia) and add them to its forms.

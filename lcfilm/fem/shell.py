@@ -282,9 +282,9 @@ class StackFields:
                       "bending": blocks[2], "W_star": blocks[2]}
         nodes = scalars.tabulate_dof_coordinates()[blocks[2], :2]
         # The director is each cell's midpoint's; the thickness each node's.
-        self.director_points = np.repeat(self.midpoints, len(blocks[2]) // max(count, 1), axis=0)
-        self.node_thickness = scene.geometry.thickness.evaluate(nodes[:, 0], nodes[:, 1])
         self.nodes_per_cell = len(blocks[2]) // max(count, 1)
+        self.director_points = np.repeat(self.midpoints, self.nodes_per_cell, axis=0)
+        self.node_thickness = scene.geometry.thickness.evaluate(nodes[:, 0], nodes[:, 1])
         self.stack = Stack(**self.functions)
         self.density = dolfinx.fem.Function(scalars, name="areal_density")  # tonne/mm²
         self.density.x.array[blocks[2]] = areal_density(scene, self.node_thickness)

@@ -120,10 +120,6 @@ class ShellQuantities(FilmQuantities):
     """What a step's record reads off the shell: the solid models' (its energy with the interior penalty's, the
     terms' energies and integrals, its weight), and the curvatures of its face."""
 
-    def __init__(self, problem: ShellProblem):
-        super().__init__(problem)
-        self._curvatures = None
-
     def curvature_fields(self) -> dict:
         """Per-cell curvatures of the deformed face (1/mm, at cell midpoints, positive towards +z)."""
         if self._curvatures is None:
@@ -141,6 +137,12 @@ class ShellProblem(SceneProblem):
     are the solid models' terms (``fem.terms``) on the face: the mass per area ∫ ρ dz on the bottom face, which
     the plate touches (a fibre's offset of the centre of mass, h/2 of a film's lever arm, is left out: relative
     h/(2L)), and the membrane's energy-momentum correction in the time steps."""
+
+    # The hot-plate triangle (2838 DOFs, degree-3 triangles: a wider band than the sections'): Newton–Krylov on a
+    # lagged LU took 19 GMRES iterations per Newton iteration, 1.9× the direct solve's time, and PETSc's own LU
+    # factorised in 73 ms against MUMPS's 26 (docs/notes/shell.md).
+    krylov_time_steps = False
+    small_lu_time_steps = False
 
     def __init__(self, scene: Scene, film: FilmMesh, disc: Discretisation, dynamic_contact: bool = False):
         self.scene, self.film, self.disc = scene, film, disc

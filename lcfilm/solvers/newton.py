@@ -51,8 +51,8 @@ KRYLOV_MIN_DOFS = 3000
 # Below this many DOFs a serial time step factorises with PETSc's own LU: MUMPS's set-up per factorisation
 # dominates there. Measured on the hot-plate triangle's section (740 DOFs, 10 s of film time, 1 rank): 13.8 ms
 # a step against 18.7 ms with MUMPS, the same steps and Newton counts. Quasi-static paths keep MUMPS, whose
-# null-pivot detection the tangents near a fold or a bifurcation need. Not the shell's: its degree-3 triangles
-# (the hot-plate triangle, 2838 DOFs) factorised in 73 ms with PETSc's LU against 26 ms with MUMPS.
+# null-pivot detection the tangents near a fold or a bifurcation need. A model can decline both choices
+# (fem.problem.SceneProblem.krylov_time_steps, small_lu_time_steps): the shell does.
 SMALL_DIRECT_DOFS = 3000
 
 
@@ -143,11 +143,9 @@ class NewtonSolver:
         self.mixed = settings.stress_predictor == "mixed"
         index_map = problem.V.dofmap.index_map
         dofs = index_map.size_global * problem.V.dofmap.index_map_bs
-        # Not the shell's time steps under auto: on the hot-plate triangle its lagged LU took 19 GMRES iterations
-        # per Newton iteration, 1.9× the direct solve's time (docs/notes/shell.md).
-        shell = problem.kin.name == "shell"
-        self.krylov = settings.newton == "krylov" or (settings.newton == "auto" and problem.scene.dynamics is not None
-                                                      and dofs >= KRYLOV_MIN_DOFS and not shell)
+        dynamic = problem.scene.dynamics is not None
+        self.krylov = settings.newton == "krylov" or (settings.newton == "auto" and dynamic and dofs >= KRYLOV_MIN_DOFS
+                                                      and problem.krylov_time_steps)
         self._refresh = True  # Newton–Krylov: assemble and factorise the preconditioner at the next chance
         self.residual = dolfinx.fem.form(problem.forms.residual)
         self.jacobian = dolfinx.fem.form(problem.forms.jacobian)
@@ -181,7 +179,7 @@ class NewtonSolver:
             "ksp_type": "preonly",
             "pc_type": "lu",
             "pc_factor_mat_solver_type": direct_solver_package(problem.comm.size, dofs,
-                                                               problem.scene.dynamics is not None and not shell),
+                                                               dynamic and problem.small_lu_time_steps),
         }
         if defaults["pc_factor_mat_solver_type"] == "mumps":
             defaults["mat_mumps_icntl_14"] = 80  # workspace headroom for large 3D factorisations
