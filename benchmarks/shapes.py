@@ -4,6 +4,7 @@
     .venv/bin/python benchmarks/shapes.py --quick        # fast and balanced, no ribbon sweep
     .venv/bin/python benchmarks/shapes.py --fidelities accurate --no-ribbons
     LCFILM_BENCH_RANKS=2 .venv/bin/python benchmarks/shapes.py
+    .venv/bin/python benchmarks/shapes.py --shell --no-ribbons --out benchmarks/results/shapes_shell.md
 
 Cases:
 - modes-warner: 5 mm disk, 20 µm, azimuthal planar director, ΔT = 80 K; the rise angle of a cone fitted
@@ -11,6 +12,7 @@ Cases:
 - square-cone and quarter-cone (demos/cones): the fitted cone's half-angle against the finest run.
 - ribbon-W: twisted nematic ribbons 10 mm long, ΔT = 10 K, across widths: twist rate / κ and
   cylinder curvature / ((1 − ν) κ), the transition from helicoid to spiral ribbon.
+``--shell``: the shape cases on the shell (``model.kind = "shell"``, rows ``CASE-shell``) instead.
 Each run is its own process (its own peak memory).
 """
 
@@ -34,6 +36,9 @@ def _scene(case: str, fidelity: str):
 
     from lcfilm.scene import Director, Geometry, InPlane, Material, Model, Scene, Supports, Temperature, Thickness
 
+    if case.endswith("-shell"):
+        scene = _scene(case.removesuffix("-shell"), fidelity)
+        return replace(scene, model=replace(scene.model, kind="shell"))
     if case in ("square-cone", "quarter-cone"):
         scene = Scene.from_toml(ROOT / "demos" / "cones" / f"{case.replace('-', '_')}.toml")
         return replace(scene, model=replace(scene.model, fidelity=fidelity))
@@ -71,7 +76,7 @@ def run_one(case: str, fidelity: str) -> dict:
     row = {"case": case, "fidelity": fidelity, "dofs": result.dofs, "wall_s": wall, "peak_mb": peak_memory_mb(),
            "status": result.status, "kind": fit.get("kind"), "residual": fit.get("residual"),
            "stability": "; ".join(f"{e['kind']} at {e['temperature']:.3f} °C" for e in events) or "stable"}
-    if case == "modes-warner":
+    if case.startswith("modes-warner"):
         problem = result.problem
         surface = MidSurface(problem.mesh, scene.geometry, problem.kin, mirror=result.discretisation["kind"] == "half")
         reference, deformed = surface.reference_points(), surface.points(problem.u)
@@ -81,7 +86,7 @@ def run_one(case: str, fidelity: str) -> dict:
         par, perp = scene.material.strains(100.0)
         row["reference"] = 90.0 - math.degrees(math.asin(math.sqrt(1 + 2 * par) / math.sqrt(1 + 2 * perp)))
         row["quantity"] = "rise angle (°), 0.3–0.8 R"
-    elif case.endswith("cone"):
+    elif "cone" in case:
         row["value"] = fit.get("half_angle_deg")
         row["quantity"] = "cone half-angle (°)"
     else:
@@ -100,6 +105,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--fidelities", help="comma-separated fidelities for the shape cases (default: all)")
     parser.add_argument("--no-ribbons", action="store_true", help="leave out the ribbon width sweep")
+    parser.add_argument("--shell", action="store_true", help="the shape cases on the shell")
     parser.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "shapes.md"))
     args = parser.parse_args()
     if args.one:
@@ -109,7 +115,8 @@ def main() -> None:
     fidelities = FIDELITIES[:2] if args.quick else FIDELITIES
     if args.fidelities:
         fidelities = tuple(args.fidelities.split(","))
-    runs = [(case, f) for case in ("modes-warner", "square-cone", "quarter-cone") for f in fidelities]
+    suffix = "-shell" if args.shell else ""
+    runs = [(case + suffix, f) for case in ("modes-warner", "square-cone", "quarter-cone") for f in fidelities]
     if not (args.quick or args.no_ribbons):
         runs += [(f"ribbon-{w:g}", "fast") for w in RIBBON_WIDTHS]
     rows = []

@@ -38,9 +38,10 @@ def scene(geometry: Geometry, director: Director, delta_T: float, model: Model) 
                  model=model)
 
 
-def disk(pattern: str, fidelity: str = "fast") -> Scene:
+def disk(pattern: str, fidelity: str = "fast", kind: str = "auto") -> Scene:
     return scene(Geometry(shape="disk", radius=RADIUS, thickness=Thickness(value=H)),
-                 Director(profile="uniform", in_plane=InPlane(pattern=pattern)), 80.0, Model(fidelity=fidelity))
+                 Director(profile="uniform", in_plane=InPlane(pattern=pattern)), 80.0,
+                 Model(fidelity=fidelity, kind=kind))
 
 
 DISK_TOML = f"""
@@ -90,14 +91,25 @@ def modes_warner():
     return solve(disk("azimuthal", "balanced"))
 
 
-def test_flat_disk_buckles_into_the_modes_warner_cone(modes_warner):
-    result = modes_warner
+@pytest.fixture(scope="module")
+def modes_warner_shell():
+    return solve(disk("azimuthal", "fast", kind="shell"))
+
+
+@pytest.mark.parametrize("case", ["modes_warner", "modes_warner_shell"])
+def test_flat_disk_buckles_into_the_modes_warner_cone(case, request):
+    """The 3D film at balanced, and the shell at fast (measured +0.31 %; +1.2 % at balanced, +0.14 % on cells of
+    0.42 mm). The shell once found four "bifurcations" and no cone: after the switch its first step, 12 times
+    the switched state's distance from the critical point, fell back onto the flat state (the continuation
+    now steps half that distance once after a switch)."""
+    result = request.getfixturevalue(case)
     assert result.completed
     events = result.stability["events"]
     assert len(events) == 1 and events[0]["kind"] == "bifurcation"
     # The flat disk is compressed around its circles from the first fraction of a kelvin.
     assert 20.0 <= events[0]["bracket"][0] < events[0]["bracket"][1] <= 21.0
     assert events[0]["negative_after"] == 0 and "+z" in events[0]["branch"]
+    assert result.stability["negative_eigenvalues"] == 0
     assert result.final["shape_fit"]["kind"] == "cone"
     # Away from the tip and the rim, within 2 % of the metric's rise angle.
     cone = fit_cone(annulus_points(result, 0.3, 0.8))
@@ -108,18 +120,24 @@ def test_flat_disk_buckles_into_the_modes_warner_cone(modes_warner):
     assert rim[:, 2].mean() > tip[:, 2].mean()
 
 
-def test_modes_warner_cone_on_two_ranks(write_scene, tmp_path):
+@pytest.mark.parametrize("kind", ["auto", "shell"])
+def test_modes_warner_cone_on_two_ranks(kind, write_scene, tmp_path, request):
     """At fast the flat disk once failed on 2 ranks only: the free film's point constraints were marked on
     their owner alone, so a rank that ghosted one assembled into its row and column. (Balanced ran here too,
-    and agreed; fast is the case that failed, and half the cost.)"""
-    reference = solve(disk("azimuthal", "fast"))
+    and agreed; fast is the case that failed, and half the cost.) The shell's inertia count and branch switch
+    on 2 ranks as well."""
+    reference = request.getfixturevalue("modes_warner_shell") if kind == "shell" else solve(disk("azimuthal", "fast"))
     out = tmp_path / "out"
-    text = DISK_TOML.replace('fidelity = "balanced"', 'fidelity = "fast"')
+    text = DISK_TOML.replace('fidelity = "balanced"', f'fidelity = "fast"\nkind = "{kind}"')
     completed = run_cli("run", str(write_scene(text)), "--out", str(out), mpi=2)
     assert completed.returncode == 0, completed.stderr[-2000:]
     summary = json.loads((out / "summary.json").read_text())
+    assert summary["model"]["kind"] == reference.discretisation["kind"]
     event, serial_event = summary["stability"]["events"][0], reference.stability["events"][0]
-    assert event["side"] == serial_event["side"] == 1.0 and event["branch"] == serial_event["branch"]
+    # The side is the sign put on the computed mode (the 3D film's +1; the shell's mode comes out negated), the
+    # same on 2 ranks; which way the cone points is asserted below.
+    assert event["side"] == serial_event["side"] and (kind == "shell" or event["side"] == 1.0)
+    assert event["branch"] == serial_event["branch"]
     parallel, serial = summary["final"]["shape_fit"], reference.final["shape_fit"]
     assert parallel["kind"] == serial["kind"] == "cone"
     assert parallel["rise_angle_deg"] == pytest.approx(serial["rise_angle_deg"], rel=1e-6)

@@ -17,7 +17,15 @@ from mpi4py import MPI
 from lcfilm.plan import fidelity
 from lcfilm.run.solve import solve
 from lcfilm.scene import Contact, Dynamics, Model, SceneError, Temperature, Thickness
-from lcfilm.validation.shell_cases import THICKNESS, rolled_bilayer, slender_splay, tapered_splay
+from lcfilm.validation.shell_cases import (
+    THICKNESS,
+    corner_heights,
+    cylinder_corner_heights,
+    rolled_bilayer,
+    slender_splay,
+    tapered_splay,
+    three_ply_square,
+)
 
 try:
     from conftest import script_on_ranks
@@ -97,16 +105,31 @@ def test_the_shell_rolls_a_tenfold_taper_beyond_the_solid_limit_into_its_log_spi
     assert result.final["turns"] == pytest.approx(case.turns, rel=0.02)
 
 
+def test_a_free_three_ply_square_has_the_3d_models_corner_heights():
+    """The hot-plate stack on a free 10 mm square, its director at 30° to the edges: a cylinder about the
+    direction across it, its corners at two heights (2.64 and 0.19 mm above the centre's tangent plane). Both
+    models converge at fast (benchmarks/shell_square.py): the shell's corners lie 0.08 % below the 3D model's
+    and 0.21 % below the laminate's cylinder, which leaves out the free edges' boundary layers and the
+    mid-surface's offset h/2 (O(h κ) = 0.2 %); held to 0.5 % and 1 %."""
+    shell = solve(three_ply_square(kind="shell", fidelity="fast"))
+    solid = solve(three_ply_square(kind="3d", fidelity="fast"))
+    assert shell.completed and solid.completed and shell.discretisation["kind"] == "shell"
+    heights = corner_heights(shell.final["markers"])
+    assert heights == pytest.approx(corner_heights(solid.final["markers"]), rel=5e-3)
+    cylinder = cylinder_corner_heights(shell.scene)
+    assert heights == pytest.approx(cylinder, rel=1e-2)
+    # Two heights, not one: the director's angle to the edges sets them (a corner's arc length along it).
+    assert cylinder[0] > 10 * cylinder[1] > 0
+
+
 def test_a_shell_scene_it_cannot_hold_is_refused_naming_the_key():
     slender = rolling_bilayer()
-    checked = replace(slender, solver=replace(slender.solver, stability="on"))
-    with pytest.raises(SceneError, match=r"model.kind.*solver.stability = 'on'"):
-        fidelity.resolve(checked)
     with pytest.raises(SceneError, match=r"model.kind.*dynamics.damping.stiffness"):
         fidelity.resolve(replace(slender, temperature=replace(slender.temperature, end=slender.temperature.start),
                                  dynamics=Dynamics(end_time=0.01, time_step=1e-3, damping_stiffness=1e-5)))
+    through_thickness = Temperature(kind="function", function=lambda x, y, z, t: x)
     with pytest.raises(SceneError, match=r"model.kind.*temperature.kind = 'function'"):
-        fidelity.resolve(replace(slender, temperature=Temperature(kind="function", function=lambda x, y, z, t: x)))
+        fidelity.resolve(replace(slender, temperature=through_thickness))
     with pytest.raises(SceneError, match=r"model.kind.*contact.points = 'lobatto'"):
         fidelity.resolve(replace(slender, contact=Contact(points="lobatto")))
     with pytest.raises(SceneError, match="model.cells_through_thickness"):
@@ -125,8 +148,8 @@ def test_a_shell_scene_it_cannot_hold_is_refused_naming_the_key():
         fidelity.resolve(thinner)
     # Auto with what the shell does not hold falls back to the solid models, which refuse it and say why the
     # shell does not take it either.
-    with pytest.raises(SceneError, match=r"too slender.*the shell, once it holds the scene.*solver.stability"):
-        fidelity.resolve(replace(checked, model=Model()))
+    with pytest.raises(SceneError, match=r"too slender.*the shell, once it holds the scene.*temperature.kind"):
+        fidelity.resolve(replace(slender, temperature=through_thickness, model=Model()))
 
 
 @pytest.mark.mpi

@@ -69,7 +69,7 @@ class MeshSpec:
     def key(self) -> str:
         """Hash of what the cached planar mesh depends on (not the plies or the thickness)."""
         payload = json.dumps({"outline": self.geometry.mesh_key(), "size": self.size, "across": self.size_across,
-                              "cell": self.cell, "model": self.model, "version": 7}, sort_keys=True)
+                              "cell": self.cell, "model": self.model, "version": 8}, sort_keys=True)
         return hashlib.sha1(payload.encode()).hexdigest()[:16]
 
 
@@ -89,15 +89,24 @@ def cache_dir() -> Path:
     return path
 
 
-def _add_outline(gmsh, geometry: Geometry, half: bool = False) -> int:
+def _add_outline(gmsh, geometry: Geometry, half: bool = False, quartered_circle: bool = False) -> int:
     """Add the planar outline at z = 0 to gmsh's OCC kernel (its part y >= 0 when ``half``); return its
-    surface tag."""
+    surface tag. ``quartered_circle``: a disk's circle as four arcs, so that (±R, 0), the ends of its default
+    centerline, are nodes (a triangle mesh's circle may otherwise have an odd number of chords, and (−R, 0)
+    then lies outside the mesh)."""
     occ = gmsh.model.occ
     shape = geometry.shape
     if shape == "rectangle":
         width = geometry.width / 2 if half else geometry.width
         surface = occ.addRectangle(0.0, 0.0 if half else -width / 2, 0.0, geometry.length, width)
         half = False  # already cut
+    elif shape == "disk" and quartered_circle and not half:
+        origin = occ.addPoint(0.0, 0.0, 0.0)
+        r = geometry.radius  # quarter arcs: a half circle's ends and centre are collinear, no plane for OCC
+        ends = [occ.addPoint(x, y, 0.0) for x, y in ((r, 0.0), (0.0, r), (-r, 0.0), (0.0, -r))]
+        arcs = [occ.addCircleArc(ends[i], origin, ends[(i + 1) % 4]) for i in range(4)]
+        surface = occ.addPlaneSurface([occ.addCurveLoop(arcs)])
+        occ.remove([(0, origin)])
     elif shape == "disk":
         surface = occ.addDisk(0.0, 0.0, 0.0, geometry.radius, geometry.radius)
     elif shape == "sector":
@@ -164,7 +173,8 @@ def _planar_mesh(spec: MeshSpec) -> tuple[np.ndarray, np.ndarray]:
         gmsh.model.add(f"lcfilm-{spec.key()}")
         quads = spec.cell == "hexahedron"
         try:
-            surface = _add_outline(gmsh, spec.geometry, half=spec.model == "half")
+            surface = _add_outline(gmsh, spec.geometry, half=spec.model == "half",
+                                   quartered_circle=spec.model == "shell")
             width = spec.geometry.width / (2 if spec.model == "half" else 1)
             _mesh_planar(gmsh, spec.geometry, surface, spec.size, spec.size_across or spec.size, quads, width,
                          structured=spec.model == "shell" and spec.size_across is not None)

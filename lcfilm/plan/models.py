@@ -167,8 +167,6 @@ def shell_eligibility(scene: Scene) -> Eligibility:
     if scene.temperature.kind == "function":
         failed.append("temperature.kind = 'function': a function of (x, y, z) may vary through the thickness, "
                       "and the shell's stack is at one temperature per cell")
-    if scene.solver.stability == "on":
-        failed.append("solver.stability = 'on': the shell has no stability monitor yet")
     model = scene.model
     if model.degree == 1:
         failed.append("model.degree = 1: the shell's bending strain is the displacement's second derivative, zero "

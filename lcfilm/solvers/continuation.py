@@ -92,6 +92,15 @@ class TemperatureStepper:
                 if on_step is not None:
                     on_step(outcome)
                 step.grow(report.iterations, size=planned if self.stability is not None else this_step)
+                if switched is not None and self.stability.events and self.stability.events[-1].side != 0.0:
+                    # Just past a pitchfork the buckled branch's amplitude goes as √(T − Tc), and the switched
+                    # state lies half the bracket past Tc. Newton from it (no secant yet) stays on the branch
+                    # only for a step of a fraction of T − Tc (the tangent turns indefinite beyond 2 (T − Tc)
+                    # in the reduced quartic; measured on the Modes–Warner shell: ~0.5–0.7 (T − Tc)); a longer
+                    # step falls back onto the unstable unbuckled path. Step half that far, below the smallest
+                    # step if need be (a planned step, not a cut-back); the secant and the growth take over.
+                    distance = abs(switched - self.stability.events[-1].temperature)
+                    step.size = min(step.size, max(0.5 * distance, settings.min_step))
                 continue
             problem.u.x.array[:] = converged_u
             problem.u.x.scatter_forward()

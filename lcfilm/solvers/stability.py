@@ -332,5 +332,4 @@ def stability_checked(scene, disc) -> bool:
         return False  # inertia carries a film over a loss of stability by itself
     if setting != "auto":
         return setting == "on"
-    # (the shell has no monitor yet: plan.models.shell_eligibility refuses stability = 'on' for it)
-    return disc.model not in ("section", "shell") and disc.resolution.get("case") not in ("cylindrical", "flat")
+    return disc.model != "section" and disc.resolution.get("case") not in ("cylindrical", "flat")
