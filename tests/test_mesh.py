@@ -105,14 +105,17 @@ def test_ply_fractions_must_sum_to_one_at_every_thickness():
         Ply(fraction=Table((20.0, 30.0), (0.5, 0.5)))
 
 
-@pytest.mark.parametrize("size", [0.625, 0.5, 0.37])
-def test_a_shell_disk_has_nodes_at_its_default_centerlines_ends(size):
-    """The shell's triangles of a disk take its circle as four arcs: with gmsh's one closed circle a size of
-    0.625 mm on a 5 mm disk left an odd number of chords, (−R, 0) outside the mesh, and the scene's default
-    centerline (from (−R, 0) to (R, 0)) refused."""
-    geometry = Geometry(shape="disk", radius=5.0, thickness=Thickness(kind="uniform", value=0.02))
+@pytest.mark.parametrize("shape,size", [("disk", 0.625), ("disk", 0.5), ("disk", 0.37), ("sector", 0.97),
+                                        ("sector", 0.48)])
+def test_a_shell_outline_has_nodes_at_its_default_centerlines_ends(shape, size):
+    """The shell's triangles take a disk's circle as four arcs and a sector's arc as two: with gmsh's one arc, a
+    size of 0.625 mm on a 5 mm disk left an odd number of chords, (−R, 0) outside the mesh, and the scene's
+    default centerline (from (−R, 0) to (R, 0); a sector's from its apex to its arc's middle, off the mesh for
+    the 10 mm quarter disk at 0.97 and 0.48 mm) refused."""
+    geometry = Geometry(shape=shape, radius=5.0 if shape == "disk" else 10.0, angle=90.0,
+                        thickness=Thickness(kind="uniform", value=0.02))
     film = build_mesh(MeshSpec(geometry, (1.0,), size, (), cell="triangle", model="shell"))
     x = film.mesh.geometry.x[:, :2]
-    for end in ((5.0, 0.0), (-5.0, 0.0)):
+    for end in geometry.default_centerline() + ((geometry.radius, 0.0),):
         nearest = MPI.COMM_WORLD.allreduce(float(np.min(np.linalg.norm(x - end, axis=1), initial=np.inf)), op=MPI.MIN)
         assert nearest < 1e-12

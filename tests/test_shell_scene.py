@@ -107,7 +107,7 @@ def test_the_shell_rolls_a_tenfold_taper_beyond_the_solid_limit_into_its_log_spi
 
 def test_a_free_three_ply_square_has_the_3d_models_corner_heights():
     """The hot-plate stack on a free 10 mm square, its director at 30° to the edges: a cylinder about the
-    direction across it, its corners at two heights (2.64 and 0.19 mm above the centre's tangent plane). Both
+    direction across it, its corners at two heights (2.64 and 0.20 mm above the centre's tangent plane). Both
     models converge at fast (benchmarks/shell_square.py): the shell's corners lie 0.08 % below the 3D model's
     and 0.21 % below the laminate's cylinder, which leaves out the free edges' boundary layers and the
     mid-surface's offset h/2 (O(h κ) = 0.2 %); held to 0.5 % and 1 %."""

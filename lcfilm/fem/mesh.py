@@ -69,7 +69,7 @@ class MeshSpec:
     def key(self) -> str:
         """Hash of what the cached planar mesh depends on (not the plies or the thickness)."""
         payload = json.dumps({"outline": self.geometry.mesh_key(), "size": self.size, "across": self.size_across,
-                              "cell": self.cell, "model": self.model, "version": 8}, sort_keys=True)
+                              "cell": self.cell, "model": self.model, "version": 9}, sort_keys=True)
         return hashlib.sha1(payload.encode()).hexdigest()[:16]
 
 
@@ -89,18 +89,19 @@ def cache_dir() -> Path:
     return path
 
 
-def _add_outline(gmsh, geometry: Geometry, half: bool = False, quartered_circle: bool = False) -> int:
+def _add_outline(gmsh, geometry: Geometry, half: bool = False, centerline_nodes: bool = False) -> int:
     """Add the planar outline at z = 0 to gmsh's OCC kernel (its part y >= 0 when ``half``); return its
-    surface tag. ``quartered_circle``: a disk's circle as four arcs, so that (±R, 0), the ends of its default
-    centerline, are nodes (a triangle mesh's circle may otherwise have an odd number of chords, and (−R, 0)
-    then lies outside the mesh)."""
+    surface tag. ``centerline_nodes``: the curved outlines' arcs split where the default centerline ends (a
+    disk's circle as four arcs, through (±R, 0); a sector's arc at its middle angle), so that those ends are
+    nodes: on triangles an arc's chords may otherwise cut the end off the mesh (an odd number of them round
+    a disk)."""
     occ = gmsh.model.occ
     shape = geometry.shape
     if shape == "rectangle":
         width = geometry.width / 2 if half else geometry.width
         surface = occ.addRectangle(0.0, 0.0 if half else -width / 2, 0.0, geometry.length, width)
         half = False  # already cut
-    elif shape == "disk" and quartered_circle and not half:
+    elif shape == "disk" and centerline_nodes and not half:
         origin = occ.addPoint(0.0, 0.0, 0.0)
         r = geometry.radius  # quarter arcs: a half circle's ends and centre are collinear, no plane for OCC
         ends = [occ.addPoint(x, y, 0.0) for x, y in ((r, 0.0), (0.0, r), (-r, 0.0), (0.0, -r))]
@@ -114,8 +115,11 @@ def _add_outline(gmsh, geometry: Geometry, half: bool = False, quartered_circle:
         origin = occ.addPoint(0.0, 0.0, 0.0)
         first = occ.addPoint(geometry.radius, 0.0, 0.0)
         last = occ.addPoint(geometry.radius * math.cos(angle), geometry.radius * math.sin(angle), 0.0)
-        arc = occ.addCircleArc(first, origin, last)
-        loop = occ.addCurveLoop([occ.addLine(origin, first), arc, occ.addLine(last, origin)])
+        arcs = [occ.addCircleArc(first, origin, last)]
+        if centerline_nodes:
+            middle = occ.addPoint(geometry.radius * math.cos(angle / 2), geometry.radius * math.sin(angle / 2), 0.0)
+            arcs = [occ.addCircleArc(first, origin, middle), occ.addCircleArc(middle, origin, last)]
+        loop = occ.addCurveLoop([occ.addLine(origin, first), *arcs, occ.addLine(last, origin)])
         surface = occ.addPlaneSurface([loop])
     elif shape == "polygon":
         # Vertices on a straight run between their neighbours add nothing but tiny edges that gmsh must honour.
@@ -174,7 +178,7 @@ def _planar_mesh(spec: MeshSpec) -> tuple[np.ndarray, np.ndarray]:
         quads = spec.cell == "hexahedron"
         try:
             surface = _add_outline(gmsh, spec.geometry, half=spec.model == "half",
-                                   quartered_circle=spec.model == "shell")
+                                   centerline_nodes=spec.model == "shell")
             width = spec.geometry.width / (2 if spec.model == "half" else 1)
             _mesh_planar(gmsh, spec.geometry, surface, spec.size, spec.size_across or spec.size, quads, width,
                          structured=spec.model == "shell" and spec.size_across is not None)

@@ -15,9 +15,11 @@ from ..fem.problem import FilmProblem
 from ..scene import Solver as SolverSettings
 from .arclength import ArcLengthContinuation
 from .newton import NewtonSolver
-from .step_control import ContinuationResult, StepOutcome, StepSize, finite
+from .step_control import CUT_BACK, ContinuationResult, StepOutcome, StepSize, finite
 
 logger = logging.getLogger(__name__)
+
+RETRIES_AFTER_SWITCH = 3  # halvings of the step after a branch switch that falls back or fails
 
 
 class TemperatureStepper:
@@ -55,6 +57,7 @@ class TemperatureStepper:
                         name="temperature step", unit=" K")
         converged_T = start
         converged_u = problem.u.x.array.copy()
+        retries_after_switch = 0  # left for the steps after a branch switch (see below)
         result = ContinuationResult(completed=True, message="")
         if math.isclose(start, end, rel_tol=0.0, abs_tol=1e-12):
             result.message = "start and end temperatures coincide"
@@ -72,6 +75,11 @@ class TemperatureStepper:
             elapsed = time.perf_counter() - tick
             ok = report.converged and finite(problem.u, problem.comm)
             switched = None
+            fell_back = False
+            if ok and retries_after_switch and self.stability.unstable_again():
+                # Newton fell back from the buckled branch onto the unbuckled path, now unstable: a failed
+                # step, not a new bifurcation.
+                ok, fell_back = False, True
             if ok and self.stability is not None:
                 # May move the state onto a buckled branch, at a temperature inside this step.
                 planned = this_step  # the step size that worked: the next one grows from it, not from the bracket
@@ -92,15 +100,27 @@ class TemperatureStepper:
                 if on_step is not None:
                     on_step(outcome)
                 step.grow(report.iterations, size=planned if self.stability is not None else this_step)
+                retries_after_switch = 0
                 if switched is not None and self.stability.events and self.stability.events[-1].side != 0.0:
-                    # Just past a pitchfork the buckled branch's amplitude goes as √(T − Tc), and the switched
-                    # state lies half the bracket past Tc. Newton from it (no secant yet) stays on the branch
-                    # only for a step of a fraction of T − Tc (the tangent turns indefinite beyond 2 (T − Tc)
-                    # in the reduced quartic; measured on the Modes–Warner shell: ~0.5–0.7 (T − Tc)); a longer
-                    # step falls back onto the unstable unbuckled path. Step half that far, below the smallest
-                    # step if need be (a planned step, not a cut-back); the secant and the growth take over.
+                    # Just past a pitchfork the buckled branch's amplitude goes as √(T − T_c), and the switched
+                    # state lies about half the bracket past T_c. Newton from it (no secant yet) stays on the
+                    # branch only for a step of a fraction of T − T_c (the tangent turns indefinite beyond
+                    # 2 (T − T_c) in the reduced quartic; measured on the Modes–Warner shell: ~0.5–0.7 of it);
+                    # a longer step falls back onto the unstable unbuckled path. So the next step is half that
+                    # distance, below the stepper's smallest if need be, and a step that falls back (or
+                    # fails) is retried at half the size a few times; then the secant and the growth take over.
                     distance = abs(switched - self.stability.events[-1].temperature)
                     step.size = min(step.size, max(0.5 * distance, settings.min_step))
+                    retries_after_switch = RETRIES_AFTER_SWITCH
+                continue
+            if retries_after_switch:
+                retries_after_switch -= 1
+                problem.u.x.array[:] = converged_u
+                problem.u.x.scatter_forward()
+                problem.set_temperature(converged_T)
+                step.size = this_step * CUT_BACK
+                logger.info("the step after the branch switch, to T = %.6g °C, %s; retrying at %.3g K", target,
+                            "fell back onto the unbuckled path" if fell_back else "failed", step.size)
                 continue
             problem.u.x.array[:] = converged_u
             problem.u.x.scatter_forward()

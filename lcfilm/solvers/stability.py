@@ -87,7 +87,7 @@ class StabilityMonitor:
             options[self._prefix + key] = value
         self.ksp.setOptionsPrefix(self._prefix)
         self.ksp.setFromOptions()
-        self.dRdT = dolfinx.fem.form(problem.forms.temperature_derivative)
+        self._dRdT = None  # ∂R/∂T, compiled when a critical point is classified (the shell derives it only then)
         self.mode = solver.b.duplicate()
         self.work = solver.b.duplicate()
         self.b_T = solver.b.duplicate()
@@ -151,14 +151,21 @@ class StabilityMonitor:
         vec.pointwiseMult(vec, self.free)
 
     def _orthogonality(self) -> float:
+        if self._dRdT is None:
+            self._dRdT = dolfinx.fem.form(self.problem.forms.temperature_derivative)
         vec = self.b_T
-        assemble_temperature_derivative(vec, self.dRdT, self.problem.bcs)
+        assemble_temperature_derivative(vec, self._dRdT, self.problem.bcs)
         norm = vec.norm() * self.mode.norm()
         return abs(self.mode.dot(vec)) / norm if norm > 0 else 0.0
 
     # ------------------------------------------------------------------ the stepper's hook
     def start(self) -> None:
         self.negative = self.count()
+
+    def unstable_again(self) -> bool:
+        """For the step after a branch switch: True when the state has more negative eigenvalues than the
+        switched one had (Newton fell back onto the unbuckled path); the count of record is kept."""
+        return self.count() > self.negative
 
     def observe(self, T_previous: float, T: float) -> None:
         """Arc-length continuation's hook: record a change of stability between its converged points

@@ -40,8 +40,8 @@ class StepSize:
         target = self.target if target is None else target
         if iterations < target:
             return min(self.largest, size * GROWTH)
-        if iterations > target:
-            return max(self.smallest, size * SHRINK)
+        if iterations > target:  # (a step below the smallest, as after a branch switch, is not raised to it)
+            return max(min(self.smallest, size), size * SHRINK)
         return size
 
     def grow(self, iterations: int, size: float | None = None) -> float:

@@ -86,14 +86,14 @@ def three_ply_square(delta_T: float = 5.0, angle: float = 30.0, thickness: float
 
 
 def corner_heights(markers) -> np.ndarray:
-    """The four corners' heights (mm) above the plane fitted through the five ``SQUARE_CENTRE`` markers: the
-    tangent plane at the centre (on a cylinder through it, their symmetric offsets tilt nothing), whatever
-    rigid motion the free film's point constraints leave it in. ``markers``: the deformed markers (9, 3)."""
+    """The four corners' heights (mm) above the tangent plane at the centre, whatever rigid motion the free
+    film's point constraints leave it in: the plane through the centre marker, normal to the plane fitted
+    through the five ``SQUARE_CENTRE`` markers (on a cylinder through the centre their symmetric offsets
+    tilt that fit by nothing). ``markers``: the deformed markers (9, 3)."""
     points = np.asarray(markers, dtype=float)
     near = points[4:9]
-    middle = near.mean(axis=0)
-    normal = np.linalg.svd(near - middle)[2][2]
-    return (points[:4] - middle) @ (normal * np.sign(normal[2]))
+    normal = np.linalg.svd(near - near.mean(axis=0))[2][2]
+    return (points[:4] - points[4]) @ (normal * np.sign(normal[2]))
 
 
 def cylinder_corner_heights(scene: Scene) -> np.ndarray:
