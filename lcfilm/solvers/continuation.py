@@ -101,7 +101,8 @@ class TemperatureStepper:
                     on_step(outcome)
                 step.grow(report.iterations, size=planned if self.stability is not None else this_step)
                 retries_after_switch = 0
-                if switched is not None and self.stability.events and self.stability.events[-1].side != 0.0:
+                first_switch = sum(event.side != 0.0 for event in self.stability.events) == 1 if switched else False
+                if first_switch and self.stability.events[-1].side != 0.0:
                     # Just past a pitchfork the buckled branch's amplitude goes as √(T − T_c), and the switched
                     # state lies about half the bracket past T_c. Newton from it (no secant yet) stays on the
                     # branch only for a step of a fraction of T − T_c (the tangent turns indefinite beyond
@@ -109,6 +110,9 @@ class TemperatureStepper:
                     # a longer step falls back onto the unstable unbuckled path. So the next step is half that
                     # distance, below the stepper's smallest if need be, and a step that falls back (or
                     # fails) is retried at half the size a few times; then the secant and the growth take over.
+                    # The first switch only: on a buckled branch a near-zero eigenvalue's sign can flicker with
+                    # round-off from step to step (the narrow twisted ribbon on dolfinx 0.9), each flicker a
+                    # "switch" a hair past its bracket, and limiting each collapsed the steps to 1e-6 K.
                     distance = abs(switched - self.stability.events[-1].temperature)
                     step.size = min(step.size, max(0.5 * distance, settings.min_step))
                     retries_after_switch = RETRIES_AFTER_SWITCH
