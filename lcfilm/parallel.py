@@ -51,6 +51,9 @@ class ExitAgreement:
         if not self._all_come(wait):
             if line:
                 print(line, flush=True, file=sys.stderr)
+                # Let the launcher forward the line before the abort ends the job: Open MPI 5's dropped it
+                # once (Debian 13's CI: exit code 3, no line).
+                time.sleep(EXIT_LAG_S)
             comm.Abort(code or 3)
         codes = comm.allgather((code, line))
         worst = max(codes, key=lambda item: item[0])
