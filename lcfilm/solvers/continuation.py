@@ -15,7 +15,7 @@ from ..fem.problem import FilmProblem
 from ..scene import Solver as SolverSettings
 from .arclength import ArcLengthContinuation
 from .newton import NewtonSolver
-from .step_control import CUT_BACK, ContinuationResult, StepOutcome, StepSize, finite
+from .step_control import ContinuationResult, StepOutcome, StepSize, finite
 
 logger = logging.getLogger(__name__)
 
@@ -101,8 +101,8 @@ class TemperatureStepper:
                     on_step(outcome)
                 step.grow(report.iterations, size=planned if self.stability is not None else this_step)
                 retries_after_switch = 0
-                first_switch = sum(event.side != 0.0 for event in self.stability.events) == 1 if switched else False
-                if first_switch and self.stability.events[-1].side != 0.0:
+                events = self.stability.events if switched is not None else []
+                if events and events[-1].side != 0.0 and sum(event.side != 0.0 for event in events) == 1:
                     # Just past a pitchfork the buckled branch's amplitude goes as √(T − T_c), and the switched
                     # state lies about half the bracket past T_c. Newton from it (no secant yet) stays on the
                     # branch only for a step of a fraction of T − T_c (the tangent turns indefinite beyond
@@ -113,23 +113,19 @@ class TemperatureStepper:
                     # The first switch only: on a buckled branch a near-zero eigenvalue's sign can flicker with
                     # round-off from step to step (the narrow twisted ribbon on dolfinx 0.9), each flicker a
                     # "switch" a hair past its bracket, and limiting each collapsed the steps to 1e-6 K.
-                    distance = abs(switched - self.stability.events[-1].temperature)
+                    distance = abs(switched - events[-1].temperature)
                     step.size = min(step.size, max(0.5 * distance, settings.min_step))
                     retries_after_switch = RETRIES_AFTER_SWITCH
-                continue
-            if retries_after_switch:
-                retries_after_switch -= 1
-                problem.u.x.array[:] = converged_u
-                problem.u.x.scatter_forward()
-                problem.set_temperature(converged_T)
-                step.size = this_step * CUT_BACK
-                logger.info("the step after the branch switch, to T = %.6g °C, %s; retrying at %.3g K", target,
-                            "fell back onto the unbuckled path" if fell_back else "failed", step.size)
                 continue
             problem.u.x.array[:] = converged_u
             problem.u.x.scatter_forward()
             problem.set_temperature(converged_T)
             step.cut_back(this_step)
+            if retries_after_switch:
+                retries_after_switch -= 1
+                logger.info("the step after the branch switch, to T = %.6g °C, %s; retrying at %.3g K", target,
+                            "fell back onto the unbuckled path" if fell_back else "failed", step.size)
+                continue
             logger.warning("step to T = %.6g °C failed (SNES reason %d after %d iterations); cutting back to %.3g K",
                            target, report.reason, report.iterations, step.size)
             if step.exhausted:
