@@ -16,6 +16,9 @@ assembly and factorisation (the triangle on the plate: 0.005 s against
 0.5 s), so a Newton iteration on an LU several steps old is much cheaper.
 Any PETSc option can be passed on (scene ``[solver.petsc_options]`` or
 ``lcfilm run --petsc-option``).
+
+A time step's Newton breaks 2-cycles (``cycles.CycleBreaker``: regularised friction at a point that barely needs
+it).
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ from .. import _compat
 from ..fem.problem import FilmProblem
 from ..scene import SceneError
 from ..scene import Solver as SolverSettings
+from .cycles import CycleBreaker
 
 logger = logging.getLogger(__name__)
 
@@ -213,6 +217,9 @@ class NewtonSolver:
             raise _refused(extra_options or dict(settings.petsc_options), error) from None
         if self.krylov:
             snes.setMonitor(self._watch_krylov)
+        self.cycles = CycleBreaker(self.x, self._assemble_residual) if dynamic else None
+        if self.cycles is not None:
+            self.cycles.attach(snes)
         self.update_tolerance = 0.0  # see hold_updates_to
         self._first_norm, self._last_update = 0.0, None
 
@@ -347,6 +354,12 @@ class NewtonSolver:
             problem.material.set_stress_temperature(problem.thermal.state)
         return SolveReport(converged=reason > 0, iterations=iterations, reason=reason, residual_norm=norm)
 
+    def residual_norm(self, state) -> float:
+        """|R| at ``state`` (a Function), at the problem's temperature and time step."""
+        _compat.petsc_vec(state).copy(self.x)
+        self._assemble_residual(self.snes, self.x, self.b)
+        return self.b.norm()
+
     def begin_step(self, start_temperature, base=None) -> None:
         """Start a continuation step from the converged ``u`` (or ``base``) at ``start_temperature``."""
         problem = self.problem
@@ -360,8 +373,9 @@ class NewtonSolver:
         """Seconds (slowest rank) in residual and Jacobian assembly and in the linear solves."""
         comm = self.problem.comm
         t = {k: comm.allreduce(v, op=MPI.MAX) for k, v in self.timings.items()}
+        cycles = {"cycles_broken": self.cycles.broken} if self.cycles is not None else {}
         return {"residual_assembly_s": t["residual"], "jacobian_assembly_s": t["jacobian"],
-                "linear_solves_s": max(t["newton"] - t["residual"] - t["jacobian"], 0.0), **self.counts,
+                "linear_solves_s": max(t["newton"] - t["residual"] - t["jacobian"], 0.0), **self.counts, **cycles,
                 "newton": "krylov" if self.krylov else "direct"}
 
     def destroy(self) -> None:
@@ -371,6 +385,8 @@ class NewtonSolver:
         self.x.destroy()
         self.x_last.destroy()
         self._bc_work.destroy()
+        if self.cycles is not None:
+            self.cycles.destroy()
         options = PETSc.Options()
         for key in self._option_keys:
             options.delValue(self._prefix + key.lstrip("-"))
