@@ -15,6 +15,7 @@ import pytest
 import tomllib
 from conftest import lcfilm_command, mpirun, run_cli
 
+from lcfilm.fem.terms.contact import SMOOTHING
 from lcfilm.fem.terms.inertia import alpha_parameters
 from lcfilm.post.records import read_steps
 from lcfilm.run.checkpoint import CheckpointError
@@ -181,6 +182,39 @@ def test_the_energy_balance_books_the_damping(rho_infinity):
         assert abs(balance["numerical_dissipation_share"]) < 1e-6
     else:
         assert 0.0 < balance["numerical_dissipation_share"] < 0.1
+
+
+def test_a_film_at_rest_sinks_into_the_contact_ramp_by_its_width_over_root_2():
+    """A flat strip lying on the plate in a time step carries its weight ρ g h on the contact law's soft first
+    slope k_s, k_s ε = 8 ρ g h, deep in its quadratic start k_s p²/(4 ε): p = ε/√2, once its bounce in the ramp
+    has died out (it starts on the plate, not in it: p within 0.1 % at 20 ms)."""
+    result = solve(_scene(DROPPED.format(end_time=0.02).replace("plane = -0.5", "plane = 0.0")))
+    assert result.completed, result.message
+    final = result.final
+    assert final["penetration_ratio"] == pytest.approx(SMOOTHING / math.sqrt(2.0), rel=1e-2)
+    assert final["contact_force"] == pytest.approx(final["weight"], rel=5e-3)  # measured: 1.8e-3 still bouncing
+    assert not result.warnings
+
+
+def test_where_newton_starts_changes_its_cost_not_the_answer():
+    """``dynamics.predictor``: the strip dropped onto the plate at fixed steps, Newton to its residual tolerance,
+    from the last converged state, from its constant-velocity extrapolation, and from the one of the two with
+    the smaller residual. The same heights at every step; auto takes no more iterations than the worse start."""
+    fixed = DROPPED.format(end_time=0.03).replace("max_step = 4e-4", "max_step = 2e-4")
+    runs = {}
+    for predictor in ("previous", "velocity", "auto"):
+        result = solve(_scene(fixed.replace("[model]", f'predictor = "{predictor}"\n[model]')))
+        assert result.completed, result.message
+        assert result.scene.dynamics.predictor == predictor
+        runs[predictor] = result
+    heights = {k: np.array([s["tip"][2] for s in r.steps]) for k, r in runs.items()}
+    iterations = {k: sum(s.get("newton_iterations", 0) for s in r.steps) for k, r in runs.items()}
+    assert len(heights["previous"]) == len(heights["velocity"]) == len(heights["auto"]) == 151
+    assert np.abs(heights["velocity"] - heights["previous"]).max() < 1e-6  # mm: Newton's tolerance, of a 0.5 mm fall
+    assert np.abs(heights["auto"] - heights["previous"]).max() < 1e-6
+    assert iterations["auto"] <= max(iterations["previous"], iterations["velocity"])
+    with pytest.raises(SceneError, match="dynamics.predictor"):
+        Dynamics(predictor="linear")
 
 
 def test_dropped_strip_never_passes_through_the_plate_nor_gains_energy():

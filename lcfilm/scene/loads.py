@@ -62,6 +62,9 @@ class Contact:
             positive(self.penalty, "contact.penalty")
 
 
+PREDICTORS = ("auto", "previous", "velocity")
+
+
 @dataclass(frozen=True)
 class Dynamics:
     """Inertia, integrated in time by generalized-α (``dynamics.py``). Steps start at ``time_step``, grow
@@ -69,7 +72,15 @@ class Dynamics:
     failure down to ``min_step``. Adaptive steps with ρ∞ < 1 also keep each step's local error estimate
     within ``step_error`` of the film's size (√area; ``dynamics.py``). ``rho_infinity`` is the spectral radius at
     infinite frequency (1: no numerical dissipation); ``damping_mass`` (1/s) and ``damping_stiffness`` (s)
-    are Rayleigh's."""
+    are Rayleigh's. ``predictor``: where a step's Newton starts, ``previous`` (the last converged state),
+    ``velocity`` (its constant-velocity extrapolation, lcfilm's only start before), or ``auto`` (the default:
+    whichever of the two has the smaller residual, for two residuals a step). Measured (1 rank, Newton
+    iterations and steps, previous against velocity): the hot-plate triangle's shell over 30 ms 331 in 42
+    against 456 in 44, its 3D film 330 in 37 against 380 in 36, its section over 0.5 s 2 940 in 552 against
+    4 694 in 627. The likely reason: extrapolated, the velocity of the thin film's stiff, unresolved modes, and
+    of points about to touch the plate, throws the first iterate off. Where the motion is smooth the
+    extrapolation wins: the section's 10 s, most of them curled at rest, 2.35 iterations a step from the last
+    state against 2.01, and 1.93 on auto (benchmarks/results/hot_plate_cost.md)."""
 
     end_time: float = 1.0
     time_step: float = 1.0e-3
@@ -81,10 +92,13 @@ class Dynamics:
     damping_mass: float = 0.0
     damping_stiffness: float = 0.0
     step_error: float = 1.0e-3
+    predictor: str = "auto"  # Newton's start in a step: "previous" (u_n), "velocity" (u_n + Δt v_n), or "auto"
 
     def __post_init__(self):
         p = "dynamics"
         positive(self.step_error, f"{p}.step_error")
+        require(self.predictor in PREDICTORS, f"{p}.predictor",
+                f"expected one of {', '.join(PREDICTORS)}, got {self.predictor!r}")
         positive(self.end_time, f"{p}.end_time")
         positive(self.time_step, f"{p}.time_step")
         require(self.time_step <= self.end_time, f"{p}.time_step", f"expected at most end_time ({self.end_time:g} s), "

@@ -194,6 +194,17 @@ class TimeStepper:
         return {"step_error_tolerance_mm": self.error_tolerance, "largest_step_error_mm": self.largest_error,
                 "adaptive_steps": self.adaptive, "step_error_controlled": self.error_controlled}
 
+    def _predict(self, u, extrapolated, choose: bool, base) -> None:
+        """Start Newton from the extrapolated state, or (``choose``) from whichever of it and the last converged
+        state has the smaller residual."""
+        if choose:
+            at_base = self.solver.residual_norm(base)
+        u.x.array[:] = extrapolated
+        u.x.scatter_forward()
+        if choose and self.solver.residual_norm(u) > at_base:
+            u.x.array[:] = base.x.array
+            u.x.scatter_forward()
+
     # ------------------------------------------------------------------ loop
     def run(self, on_step: Callable[[StepOutcome], None] | None = None) -> ContinuationResult:
         """Step to the end time."""
@@ -210,10 +221,12 @@ class TimeStepper:
             u_n.x.array[:] = u.x.array
             inertia.dt.value = dt
             T_start = problem.thermal.state
-            # The balance holds at t_{n+1−αf}; Newton starts from the constant-velocity prediction there.
+            # The balance holds at t_{n+1−αf}. Newton starts there from the last converged state, or from its
+            # constant-velocity extrapolation, or the better of the two (dynamics.predictor; its measurements are in
+            # scene.loads.Dynamics).
             problem.set_temperature(problem.thermal.at(self.time + (1.0 - af) * dt))
-            u.x.array[:] = u_n.x.array + (1.0 - af) * dt * v_n.x.array
-            u.x.scatter_forward()
+            if settings.predictor != "previous":
+                self._predict(u, u_n.x.array + (1.0 - af) * dt * v_n.x.array, settings.predictor == "auto", u_n)
             T_step = problem.thermal.state
             tick = time.perf_counter()
             try:
