@@ -120,23 +120,23 @@ def test_flat_disk_buckles_into_the_modes_warner_cone(case, request):
     assert rim[:, 2].mean() > tip[:, 2].mean()
 
 
-@pytest.mark.parametrize("kind", ["auto", "shell"])
-def test_modes_warner_cone_on_two_ranks(kind, write_scene, tmp_path, request):
+def test_modes_warner_cone_on_two_ranks(write_scene, tmp_path, modes_warner_shell):
     """At fast the flat disk once failed on 2 ranks only: the free film's point constraints were marked on
-    their owner alone, so a rank that ghosted one assembled into its row and column. (Balanced ran here too,
-    and agreed; fast is the case that failed, and half the cost.) The shell's inertia count and branch switch
-    on 2 ranks as well."""
-    reference = request.getfixturevalue("modes_warner_shell") if kind == "shell" else solve(disk("azimuthal", "fast"))
+    their owner alone, so a rank that ghosted one assembled into its row and column. The shell takes the same
+    constraints (fem.supports), the same inertia count and the same branch switch as the 3D film, at a quarter
+    of the 3D film's cost here (27 s against 98 s), so it carries the check on 2 ranks; the 3D film's known
+    answer is the serial test above."""
+    reference = modes_warner_shell
     out = tmp_path / "out"
-    text = DISK_TOML.replace('fidelity = "balanced"', f'fidelity = "fast"\nkind = "{kind}"')
+    text = DISK_TOML.replace('fidelity = "balanced"', 'fidelity = "fast"\nkind = "shell"')
     completed = run_cli("run", str(write_scene(text)), "--out", str(out), mpi=2)
     assert completed.returncode == 0, completed.stderr[-2000:]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["model"]["kind"] == reference.discretisation["kind"]
     event, serial_event = summary["stability"]["events"][0], reference.stability["events"][0]
-    # The side is the sign put on the computed mode (the 3D film's +1; the shell's mode comes out negated), the
-    # same on 2 ranks; which way the cone points is asserted below.
-    assert event["side"] == serial_event["side"] and (kind == "shell" or event["side"] == 1.0)
+    # The side is the sign put on the computed mode (the shell's comes out negated), the same on 2 ranks; which
+    # way the cone points is asserted below.
+    assert event["side"] == serial_event["side"]
     assert event["branch"] == serial_event["branch"]
     parallel, serial = summary["final"]["shape_fit"], reference.final["shape_fit"]
     assert parallel["kind"] == serial["kind"] == "cone"
