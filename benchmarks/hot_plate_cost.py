@@ -13,6 +13,9 @@ as the width-weighted x–z section (740 DOFs at fast). Each variant is its own 
 - half-steps: dynamics.time_step, max_step and step_error halved: the accuracy reference;
 - max-step-5ms: steps allowed up to 5 ms (the default is 2 ms): fewer, longer steps;
 - frames-every-50: the deformed film written every 50 steps, not 10;
+- previous-predictor, velocity-predictor: each step's Newton started from the last converged state, or from its
+  constant-velocity extrapolation (as lcfilm did before); the default (``dynamics.predictor = "auto"``) starts
+  from whichever of the two has the smaller residual;
 - 3d-half: the mirror half of the 3D film (for its cost per simulated second; compare with 3d);
 - 3d: the whole 3D film, as the benchmark of benchmarks/dynamics.py ran it;
 - shell: the Kirchhoff–Love shell of the film's bottom face (``kind = "shell"``), the film's whole outline.
@@ -35,7 +38,8 @@ import numpy as np
 from _runner import emit, launch, peak_memory_mb
 
 ROOT = Path(__file__).resolve().parent.parent
-VARIANTS = ("default", "mumps", "half-steps", "max-step-5ms", "frames-every-50")
+VARIANTS = ("default", "previous-predictor", "velocity-predictor", "mumps", "half-steps", "max-step-5ms",
+            "frames-every-50")
 
 
 def _scene(variant: str, end_time: float):
@@ -53,6 +57,8 @@ def _scene(variant: str, end_time: float):
         dynamics = replace(dynamics, max_step=5e-3)
     if variant == "frames-every-50":
         output = replace(output, every=50)
+    if variant.endswith("-predictor"):
+        dynamics = replace(dynamics, predictor=variant.split("-")[0])
     if variant.startswith("3d"):
         model = replace(model, kind="half" if variant == "3d-half" else "3d")
     contact = scene.contact
