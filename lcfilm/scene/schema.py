@@ -268,8 +268,8 @@ SECTIONS: tuple[Section, ...] = (
         _k("damping", _TABLE, "", "Rayleigh damping: see [dynamics.damping]", field=None),
         _k("step_error", _NUMBER, "—",
            "adaptive steps with rho_infinity < 1: the local error allowed, relative to the film's size (√area)"),
-        _k("predictor", _STRING, "", "where a step's Newton starts: previous (the last converged state) or velocity "
-           "(its constant-velocity extrapolation)"),
+        _k("predictor", _STRING, "", "where a step's Newton starts: previous (the last converged state), velocity "
+           "(its constant-velocity extrapolation) or auto (the one of the two with the smaller residual)"),
     ), "Inertia, integrated in time by generalized-α; absent: quasi-static."),
     Section("dynamics.damping", Dynamics, (
         _k("mass", _NUMBER, "1/s", "Rayleigh's mass-proportional coefficient", field="damping_mass"),
